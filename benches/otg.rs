@@ -1,5 +1,6 @@
 //! 6-DOF state-to-state calculation time. criterion measures the mean over a fixed pool of
-//! random cases; afterwards a plain timing loop (outside criterion) times each of
+//! random cases, through a kept `Calculator` as `Otg::update` calls it (and, for comparison,
+//! through `calculate`, which sets up a fresh ~14 kB workspace per call); afterwards a plain timing loop (outside criterion) times each of
 //! `OTG_WORST_CASES` (default 20000) random cases once and prints mean, p99 and worst, then
 //! re-times the slowest ones to separate slow cases from preemptions. Two more criterion
 //! benchmarks time the step-1 quartics of the pool with the closed-form and the isolation
@@ -13,7 +14,7 @@ use criterion::Criterion;
 use orbitrig::motion::otg::polys::step1 as poly;
 use orbitrig::motion::otg::position::peak_range;
 use orbitrig::motion::otg::roots::{MAX_ROOTS, Solver, roots_in, roots_in_isolated};
-use orbitrig::motion::otg::{InputParameter, calculate};
+use orbitrig::motion::otg::{Calculator, InputParameter, Trajectory, calculate};
 
 struct Rng(u64);
 impl Rng {
@@ -55,8 +56,17 @@ fn main() {
     let mut rng = Rng(42);
     let pool: Vec<_> = (0..256).map(|_| case(&mut rng)).collect();
     let mut c = Criterion::default().configure_from_args();
+    let mut calc = Calculator::<6>::new();
+    let mut traj = Trajectory::<6>::default();
     let mut k = 0;
     c.bench_function("otg_6dof_state_to_state", |b| {
+        b.iter(|| {
+            k = (k + 1) % pool.len();
+            black_box(calc.calculate_into(black_box(&pool[k]), &mut traj).ok());
+            black_box(&traj);
+        })
+    });
+    c.bench_function("otg_6dof_state_to_state_fresh_workspace", |b| {
         b.iter(|| {
             k = (k + 1) % pool.len();
             black_box(calculate(black_box(&pool[k])))
@@ -104,7 +114,7 @@ fn main() {
     for _ in 0..n {
         let inp = case(&mut rng);
         let t0 = Instant::now();
-        black_box(calculate(black_box(&inp)).ok());
+        black_box(calc.calculate_into(black_box(&inp), &mut traj).ok());
         times.push((t0.elapsed().as_secs_f64() * 1e6, inp));
     }
     times.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -123,7 +133,7 @@ fn main() {
             (0..20)
                 .map(|_| {
                     let t0 = Instant::now();
-                    black_box(calculate(black_box(inp)).ok());
+                    black_box(calc.calculate_into(black_box(inp), &mut traj).ok());
                     t0.elapsed().as_secs_f64() * 1e6
                 })
                 .fold(f64::INFINITY, f64::min)

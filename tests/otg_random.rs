@@ -73,13 +73,11 @@ fn six_dof_time_synchronised() {
     run::<6>(3, cases(3_000), false, Interface::Position, Synchronization::Time);
 }
 
-// KNOWN WEAK, so ignored: with OTG_CASES=1000000 there are no failures, but 8 849 cases
-// (0.88 %; 32 of the default 3000, 1.07 %, above the 1 % bound) fall back to unsynchronised
-// profiles. 92 % of them need a common duration of 1e4..1e6 s (a DOF with tiny limits), where
-// step 2 misses 1e-8 in f64; 610 have T < 1000 s and are real misses (benches/RESULTS-otg.md).
-// Run: `cargo test --release --test otg_random six_dof_extreme -- --ignored`.
+// Extreme limits, six DOFs synchronised. Step 2 finds its cruise profiles by the cruise
+// velocity first (`step2_cruise`), which also resolves the long stretched durations (1e4..1e6 s)
+// where the family polynomials missed 1e-8 in f64: 692 of 1 000 000 cases (0.07 %) still fall
+// back to unsynchronised profiles, 2 of the default 3000 (benches/RESULTS-otg.md).
 #[test]
-#[ignore]
 fn six_dof_extreme_synchronised() {
     run::<6>(4, cases(3_000), true, Interface::Position, Synchronization::Time);
 }

@@ -2,7 +2,7 @@
 //! changed, then samples the trajectory one cycle ahead. No heap allocation.
 
 use super::error::OtgError;
-use super::trajectory::{InputParameter, Trajectory, calculate};
+use super::trajectory::{Calculator, InputParameter, Trajectory};
 
 /// Whether the target has been reached.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -43,6 +43,7 @@ impl<const N: usize> Default for OutputParameter<N> {
 pub struct Otg<const N: usize> {
     cycle_s: f64,
     last_input: Option<InputParameter<N>>,
+    calculator: Calculator<N>,
     trajectory: Trajectory<N>,
     time_s: f64,
 }
@@ -52,7 +53,13 @@ impl<const N: usize> Otg<N> {
         if !(cycle_s.is_finite() && cycle_s > 0.0) {
             return Err(OtgError::InvalidCycle(cycle_s));
         }
-        Ok(Self { cycle_s, last_input: None, trajectory: Trajectory::default(), time_s: 0.0 })
+        Ok(Self {
+            cycle_s,
+            last_input: None,
+            calculator: Calculator::new(),
+            trajectory: Trajectory::default(),
+            time_s: 0.0,
+        })
     }
 
     pub fn trajectory(&self) -> &Trajectory<N> {
@@ -78,7 +85,7 @@ impl<const N: usize> Otg<N> {
         });
         output.new_calculation = !same;
         if !same {
-            self.trajectory = calculate(input)?;
+            self.calculator.calculate_into(input, &mut self.trajectory)?;
             self.last_input = Some(*input);
             self.time_s = 0.0;
         }

@@ -42,21 +42,48 @@ pub fn rounding_floor(prof: &Profile, target: State, vm: f64, am: f64) -> (f64, 
     (16.0 * f64::EPSILON * path_p, 16.0 * f64::EPSILON * path_v)
 }
 
-/// Whether a profile reaches `target` within tolerance and respects the limits.
-pub fn valid(prof: &Profile, target: State, lim: &DofLimits) -> bool {
+/// How a candidate profile meets its target and limits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fit {
+    Valid,
+    /// Within the limits and the final velocity and acceleration, only the final position off:
+    /// what polishing a hold can repair.
+    PositionOff,
+    /// Within the limits (or beyond them by no more than a root's imprecision could explain),
+    /// final state off.
+    EndOff,
+    /// A limit exceeded by more than 1e-6 of it: no polishing of the family unknowns helps.
+    OverLimits,
+}
+
+/// `Fit` of a profile (one integration).
+pub fn fit(prof: &Profile, target: State, lim: &DofLimits) -> Fit {
     let (vm, am, e) = prof.peak_va_end();
+    if vm > lim.v_max * (1.0 + 1e-6) + TOL_LIM || am > lim.a_max * (1.0 + 1e-6) + TOL_LIM {
+        return Fit::OverLimits;
+    }
     let (fp, fv) = rounding_floor(prof, target, vm, am);
-    vm <= lim.v_max + TOL_LIM
+    if vm <= lim.v_max + TOL_LIM
         && am <= lim.a_max + TOL_LIM
-        && (e.p - target.p).abs() <= TOL_P.max(fp)
         && (e.v - target.v).abs() <= TOL_V.max(fv)
         && (e.a - target.a).abs() <= TOL_A
+    {
+        if (e.p - target.p).abs() <= TOL_P.max(fp) { Fit::Valid } else { Fit::PositionOff }
+    } else {
+        Fit::EndOff
+    }
+}
+
+/// Whether a profile reaches `target` within tolerance and respects the limits.
+pub fn valid(prof: &Profile, target: State, lim: &DofLimits) -> bool {
+    fit(prof, target, lim) == Fit::Valid
 }
 
 /// Builds a profile from (jerk, duration) phases: durations slightly below zero from rounding
 /// are clamped, clearly negative or non-finite ones reject the candidate; the result must be
 /// valid. With `polish` (free duration, step 1) the last zero-jerk phase is Newton-polished on
-/// the final position; step 2 must keep the duration and polishes the family unknown instead.
+/// the final position when only that is off; step 2 must keep the duration and polishes the
+/// family unknown instead.
 pub fn build(
     start: State,
     target: State,
@@ -64,29 +91,46 @@ pub fn build(
     phases: &[(f64, f64)],
     polish: bool,
 ) -> Option<Profile> {
+    build_fit(start, target, lim, phases, polish).ok()
+}
+
+/// `build`, with the reason of a rejection (a negative phase counts as `EndOff`: the caller
+/// decides from the durations whether polishing can help).
+fn build_fit(
+    start: State,
+    target: State,
+    lim: &DofLimits,
+    phases: &[(f64, f64)],
+    polish: bool,
+) -> Result<Profile, Fit> {
     let total: f64 = phases.iter().map(|p| p.1.abs()).sum();
     if !total.is_finite() {
-        return None;
+        return Err(Fit::EndOff);
     }
     let tol = 1e-12 * (1.0 + total);
+    // Most rejected candidates have a negative phase: reject before building anything.
+    if phases.iter().any(|p| p.1 < -tol) {
+        return Err(Fit::EndOff);
+    }
     let mut prof = Profile::new(start);
     let mut hold = None;
     for &(j, t) in phases {
-        if t < -tol {
-            return None;
-        }
         if j == 0.0 && t > 0.0 {
             hold = Some(prof.len);
         }
         prof.push(j, t.max(0.0));
     }
-    if polish
-        && !valid(&prof, target, lim)
-        && let Some(k) = hold
-    {
-        prof.polish_hold(k, target.p);
+    match (fit(&prof, target, lim), hold) {
+        (Fit::Valid, _) => Ok(prof),
+        (Fit::PositionOff, Some(k)) if polish => {
+            prof.polish_hold(k, target.p);
+            match fit(&prof, target, lim) {
+                Fit::Valid => Ok(prof),
+                other => Err(other),
+            }
+        }
+        (other, _) => Err(other),
     }
-    valid(&prof, target, lim).then_some(prof)
 }
 
 /// Phases of a family as a function of its one or two unknowns.
@@ -112,8 +156,11 @@ pub fn build_refined(
     make: &dyn Fn(f64, f64) -> Phases,
 ) -> Option<Profile> {
     let ph = make(x, y);
-    if let Some(p) = build(start, target, lim, &ph.0[..ph.1], polish) {
-        return Some(p);
+    match build_fit(start, target, lim, &ph.0[..ph.1], polish) {
+        Ok(p) => return Some(p),
+        // Over a limit by more than a root's imprecision: the family has no profile here.
+        Err(Fit::OverLimits) => return None,
+        Err(_) => {}
     }
     // A clearly negative duration is a wrong branch, not an imprecise root: no polishing.
     let total: f64 = ph.0[..ph.1].iter().map(|p| p.1.abs()).sum();
@@ -303,12 +350,15 @@ pub fn step1_into(start: State, target: State, lim: &DofLimits, roots_in: Solver
         for &x in &roots[..n] {
             let (pp, qq) = poly::rem_s1_none(v0, a0, dp, vf, af, j, x);
             let ysq = x * x - kk;
-            let y_lin = -pp / qq;
-            // Both signs of y (the linear remainder is ill-conditioned near y = 0); the
-            // remainder's sign first.
             let sq = ysq.max(0.0).sqrt();
-            let ys = if y_lin < 0.0 { [-sq, sq] } else { [sq, -sq] };
-            for &y0 in &ys {
+            // y = ±sq; the linear remainder P + Q y = 0 picks the sign when its residuals for
+            // the two signs differ clearly, otherwise (Q ~ 0 or y ~ 0, where it is
+            // ill-conditioned) both are tried, the remainder's sign first.
+            let (r_plus, r_minus) = ((pp + qq * sq).abs(), (pp - qq * sq).abs());
+            let first = if r_minus < r_plus { -sq } else { sq };
+            let clear = (r_plus - r_minus).abs() > 1e-6 * (pp.abs() + (qq * sq).abs()) && sq > 0.0;
+            let ys = [first, -first];
+            for &y0 in &ys[..if clear { 1 } else { 2 }] {
                 let phases = |x: f64, y: f64| -> Phases {
                     let mut ph = [(0.0, 0.0); 7];
                     ph[..3].copy_from_slice(&[(j, (x - a0) / j), (-j, (x - y) / j), (j, (af - y) / j)]);

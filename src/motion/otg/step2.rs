@@ -11,10 +11,30 @@ use super::polys::{cruise, udud};
 use super::position::{DofLimits, Phases, build_refined, peak_range};
 use super::profile::{Profile, State};
 use super::roots::{MAX_ROOTS, Solver, roots_in};
+use super::step2_cruise::by_cruise_velocity;
 
-/// A valid profile of one DOF with duration `t_s` (None when no family has one).
+/// A valid profile of one DOF with duration `t_s` (None when no family has one): the cruise
+/// profiles by their cruise velocity first (`step2_cruise`, the common case), then every
+/// family by its polynomial.
 pub fn fixed_duration(start: State, target: State, lim: &DofLimits, t_s: f64) -> Option<Profile> {
-    fixed_duration_with(start, target, lim, t_s, roots_in)
+    if !(t_s.is_finite() && t_s >= 0.0) {
+        return None;
+    }
+    direction_order(start, target, lim, t_s)
+        .into_iter()
+        .find_map(|(s1, s2)| by_cruise_velocity(start, target, lim, t_s, s1, s2))
+        .or_else(|| fixed_duration_with(start, target, lim, t_s, roots_in))
+}
+
+/// The halves' jerk directions in order of likelihood: towards the mean velocity dp / T from
+/// the start's and to the target's "velocity once a = 0" (a search order only; every
+/// combination is tried).
+fn direction_order(start: State, target: State, lim: &DofLimits, t_s: f64) -> [(f64, f64); 4] {
+    let (v0, a0, vf, af) = (start.v, start.a, target.v, target.a);
+    let v_mean = (target.p - start.p) / t_s.max(f64::MIN_POSITIVE);
+    let g1 = if v_mean >= v0 + a0 * a0.abs() / (2.0 * lim.j_max) { 1.0 } else { -1.0 };
+    let g2 = if vf - af * af.abs() / (2.0 * lim.j_max) >= v_mean { 1.0 } else { -1.0 };
+    [(g1, g2), (g1, -g2), (-g1, g2), (-g1, -g2)]
 }
 
 /// `fixed_duration` with the polynomial solver `roots_in`.
@@ -47,13 +67,7 @@ pub fn fixed_duration_with(
     };
     let peak = |sign: f64, sq: f64| sign * sq.max(0.0).sqrt();
     let hold_max = (2.0 * lim.v_max / amax).min(t_s) * (1.0 + 1e-9);
-    // Try the halves' directions in order of likelihood: towards the mean velocity dp / T
-    // from the start's and to the target's "velocity once a = 0" (the rest is a search order
-    // only; every combination is still tried).
-    let v_mean = dp / t_s.max(f64::MIN_POSITIVE);
-    let g1 = if v_mean >= v0 + a0 * a0.abs() / (2.0 * lim.j_max) { 1.0 } else { -1.0 };
-    let g2 = if vf - af * af.abs() / (2.0 * lim.j_max) >= v_mean { 1.0 } else { -1.0 };
-    for (s1, s2) in [(g1, g2), (g1, -g2), (-g1, g2), (-g1, -g2)] {
+    for (s1, s2) in direction_order(start, target, lim, t_s) {
         {
             let (j1, j2) = (s1 * lim.j_max, s2 * lim.j_max);
             let (am1, am2) = (s1 * amax, s2 * amax);

@@ -235,10 +235,10 @@ impl DofPlan {
         }
     }
 
-    fn join(&self, main: &Profile) -> Profile {
-        let mut p = self.brake;
-        p.extend(main);
-        p
+    /// The braking prefix followed by `main`, written into `out`.
+    fn join_into(&self, main: &Profile, out: &mut Profile) {
+        *out = self.brake;
+        out.extend(main);
     }
 }
 
@@ -282,72 +282,103 @@ fn plan_dof<const N: usize>(
     Ok(())
 }
 
-/// Time-optimal, time-synchronised trajectory for `input`. Allocation-free.
+/// Time-optimal, time-synchronised trajectory for `input`. Allocation-free; a caller that
+/// calculates repeatedly keeps a [`Calculator`] instead.
 pub fn calculate<const N: usize>(input: &InputParameter<N>) -> Result<Trajectory<N>, OtgError> {
-    input.validate()?;
-    if input.synchronization == Synchronization::Phase
-        && input.interface == Interface::Position
-        && N > 1
-        && let Some((profiles, duration_s)) = phase::straight_line(input)
-    {
-        return Ok(Trajectory { profiles, duration_s, synchronized: true });
+    let mut out = Trajectory::default();
+    Calculator::new().calculate_into(input, &mut out)?;
+    Ok(out)
+}
+
+/// Working memory of a calculation: every DOF's braking and step-1 profiles (~2 kB per DOF).
+/// Kept by the real-time generator so that a recalculation neither allocates nor clears it.
+#[derive(Debug, Clone)]
+pub struct Calculator<const N: usize> {
+    plans: [DofPlan; N],
+}
+
+impl<const N: usize> Default for Calculator<N> {
+    fn default() -> Self {
+        Self::new()
     }
-    // Filled in place: a 6-DOF plan is ~12 kB, and building it by value copied it twice.
-    let mut plans = [DofPlan::EMPTY; N];
-    for (dof, plan) in plans.iter_mut().enumerate() {
-        plan_dof(input, dof, plan)?;
+}
+
+impl<const N: usize> Calculator<N> {
+    pub fn new() -> Self {
+        Self { plans: [DofPlan::EMPTY; N] }
     }
-    let t_lo = plans.iter().map(DofPlan::total_min).fold(0.0, f64::max);
-    if input.synchronization == Synchronization::None || N <= 1 {
-        return Ok(Trajectory {
-            profiles: core::array::from_fn(|i| plans[i].join(plans[i].fastest())),
-            duration_s: t_lo,
-            synchronized: N <= 1,
-        });
-    }
-    // Candidates: t_lo and every step-1 duration above it (the ends of blocked intervals are
-    // among them), ascending; the first one no DOF blocks and every DOF can reach wins.
-    let mut cands = [f64::INFINITY; 1 + Step1::CAP * 8];
-    let mut nc = 0;
-    cands[nc] = t_lo;
-    nc += 1;
-    for pl in &plans {
-        for d in pl.step1.durations() {
-            let t = d + pl.offset();
-            if t > t_lo && nc < cands.len() {
-                cands[nc] = t;
-                nc += 1;
-            }
+
+    /// `calculate` into `out`; on an error `out` is left as it was.
+    pub fn calculate_into(
+        &mut self,
+        input: &InputParameter<N>,
+        out: &mut Trajectory<N>,
+    ) -> Result<(), OtgError> {
+        input.validate()?;
+        if input.synchronization == Synchronization::Phase
+            && input.interface == Interface::Position
+            && N > 1
+            && let Some((profiles, duration_s)) = phase::straight_line(input)
+        {
+            *out = Trajectory { profiles, duration_s, synchronized: true };
+            return Ok(());
         }
-        if let Some(set) = &pl.vel_set {
-            for iv in &set.intervals[..set.len] {
-                let t = iv.0 + pl.offset();
+        let plans = &mut self.plans;
+        for (dof, plan) in plans.iter_mut().enumerate() {
+            plan_dof(input, dof, plan)?;
+        }
+        let t_lo = plans.iter().map(DofPlan::total_min).fold(0.0, f64::max);
+        if input.synchronization == Synchronization::None || N <= 1 {
+            for (p, pl) in out.profiles.iter_mut().zip(plans.iter()) {
+                pl.join_into(pl.fastest(), p);
+            }
+            (out.duration_s, out.synchronized) = (t_lo, N <= 1);
+            return Ok(());
+        }
+        // Candidates: t_lo and every step-1 duration above it (the ends of blocked intervals
+        // are among them), ascending; the first one no DOF blocks and every DOF can reach wins.
+        let mut cands = [f64::INFINITY; 1 + Step1::CAP * 8];
+        let mut nc = 0;
+        cands[nc] = t_lo;
+        nc += 1;
+        for pl in plans.iter() {
+            for d in pl.step1.durations() {
+                let t = d + pl.offset();
                 if t > t_lo && nc < cands.len() {
                     cands[nc] = t;
                     nc += 1;
                 }
             }
-        }
-    }
-    let cands = &mut cands[..nc];
-    cands.sort_unstable_by(f64::total_cmp);
-    'cand: for &t in cands.iter() {
-        if plans.iter().any(|pl| pl.blocked(t)) {
-            continue;
-        }
-        let mut profiles = [Profile::default(); N];
-        for i in 0..N {
-            match plans[i].solve(t, input.interface) {
-                Some(m) => profiles[i] = plans[i].join(&m),
-                None => continue 'cand,
+            if let Some(set) = &pl.vel_set {
+                for iv in &set.intervals[..set.len] {
+                    let t = iv.0 + pl.offset();
+                    if t > t_lo && nc < cands.len() {
+                        cands[nc] = t;
+                        nc += 1;
+                    }
+                }
             }
         }
-        let duration_s = profiles.iter().map(Profile::duration_s).fold(t, f64::max);
-        return Ok(Trajectory { profiles, duration_s, synchronized: true });
+        let cands = &mut cands[..nc];
+        cands.sort_unstable_by(f64::total_cmp);
+        'cand: for &t in cands.iter() {
+            if plans.iter().any(|pl| pl.blocked(t)) {
+                continue;
+            }
+            for (p, pl) in out.profiles.iter_mut().zip(plans.iter()) {
+                match pl.solve(t, input.interface) {
+                    Some(m) => pl.join_into(&m, p),
+                    None => continue 'cand,
+                }
+            }
+            out.duration_s = out.profiles.iter().map(Profile::duration_s).fold(t, f64::max);
+            out.synchronized = true;
+            return Ok(());
+        }
+        for (p, pl) in out.profiles.iter_mut().zip(plans.iter()) {
+            pl.join_into(pl.fastest(), p);
+        }
+        (out.duration_s, out.synchronized) = (t_lo, false);
+        Ok(())
     }
-    Ok(Trajectory {
-        profiles: core::array::from_fn(|i| plans[i].join(plans[i].fastest())),
-        duration_s: t_lo,
-        synchronized: false,
-    })
 }

@@ -33,7 +33,14 @@ pub(super) fn solve(d: &[f64], n: usize, lo: f64, hi: f64, out: &mut [f64; MAX_R
     };
     let mut k = 0;
     let mut cand = [0.0; 6];
+    // Roots beyond [lo, hi] by more than its width are dropped unpolished. The margin is wide
+    // on purpose: with a small leading coefficient a raw root can be off by 5 % of the
+    // interval and still polish into it (the randomized cross-check found such cases).
+    let margin = (hi - lo) + 1e-9;
     for &r in &raw[..nr] {
+        if r < lo - margin || r > hi + margin {
+            continue;
+        }
         match polish(d, n, r) {
             Some(x) => {
                 cand[k] = x;
@@ -146,13 +153,30 @@ pub(super) fn cubic(
         roots[2] = -2.0 * sq * (-0.5 * c1 + h * s1) - a3;
         (3, 0)
     } else {
-        let big_a = -r.signum() * (r.abs() + (r * r - q3).sqrt()).cbrt();
+        let big_a = -r.signum() * cbrt_fast(r.abs() + (r * r - q3).sqrt());
         let big_b = if big_a == 0.0 { 0.0 } else { q / big_a };
         roots[0] = big_a + big_b - a3;
         let im = 0.5 * 3.0f64.sqrt() * (big_a - big_b);
         tangent[0] = (-0.5 * (big_a + big_b) - a3, im * im);
         (1, 1)
     }
+}
+
+/// Cube root of x >= 0 to a few ulps: a bit-level first guess (the exponent divided by three)
+/// and Newton steps. std's correctly rounded `cbrt` was ~4 % of a 6-DOF calculation, and
+/// every root is polished on its polynomial afterwards anyway.
+#[inline]
+fn cbrt_fast(x: f64) -> f64 {
+    if !(x.is_normal() && x > 0.0) {
+        return x.cbrt();
+    }
+    // ~3 % relative error; four Newton steps square it each time (3e-2 -> 1e-3 -> 1e-6 ->
+    // 1e-12 -> rounding).
+    let mut y = f64::from_bits(x.to_bits() / 3 + 0x2A9F_7893_782D_A1CE);
+    for _ in 0..4 {
+        y -= (y - x / (y * y)) / 3.0;
+    }
+    y
 }
 
 /// Real roots of x^4 + a x^3 + b x^2 + c x + e by Ferrari's method.
@@ -244,6 +268,20 @@ fn quartic(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_cube_root_matches_std() {
+        let mut x = 1e-300;
+        while x < 1e300 {
+            for m in [1.0, 1.7, 2.9, 5.3, 7.99] {
+                let v = x * m;
+                let (fast, exact) = (cbrt_fast(v), v.cbrt());
+                assert!((fast - exact).abs() <= 4.0 * f64::EPSILON * exact, "{v}: {fast} vs {exact}");
+            }
+            x *= 1e3;
+        }
+        assert_eq!(cbrt_fast(0.0), 0.0);
+    }
 
     #[test]
     fn cubic_and_quartic_reproduce_their_roots() {

@@ -1,0 +1,180 @@
+//! Step 2 fast path (Berscheid & Kröger 2021, Sec. IV-B): the profiles of prescribed duration T
+//! with a cruise at zero acceleration, parametrised by the cruise velocity u instead of by the
+//! family polynomials of `step2`. Given the two halves' jerk directions, u fixes both halves —
+//! (v0, a0) -> (u, 0) and (u, 0) -> (vf, af), each with a hold at the acceleration limit where
+//! its peak would exceed it — and T fixes the cruise time, so the position condition is one
+//! continuous function g(u) (C1 across the hold thresholds, where the four cruise families
+//! of `step2` meet). A sign change of g is bracketed on a few samples and solved by regula
+//! falsi (Illinois), then built and checked like every other candidate. Step 2 needs one valid
+//! profile, not all of them; when no sign change is found the complete polynomial search of
+//! `step2` decides, so this path can only make step 2 faster, never miss a profile it found.
+
+use super::position::{DofLimits, Phases, build_refined};
+use super::profile::{Profile, State};
+
+/// Samples of g over the admissible cruise velocities (plus the hold thresholds).
+const SAMPLES: usize = 2;
+
+/// The two halves and the cruise for one (u, T): phases, the cruise's index and the total
+/// duration of the halves.
+#[derive(Clone, Copy)]
+struct Halves {
+    j: f64,
+    a_max: f64,
+    a0: f64,
+    af: f64,
+    v0: f64,
+    vf: f64,
+    s1: f64,
+    s2: f64,
+}
+
+impl Halves {
+    /// Phases of the profile with cruise velocity u and total duration `t_s` (the cruise
+    /// takes the rest, possibly negative: then `build` rejects the candidate).
+    fn phases(&self, u: f64, t_s: f64) -> Phases {
+        let (j1, j2) = (self.s1 * self.j, self.s2 * self.j);
+        let amax2 = self.a_max * self.a_max;
+        let mut ph = [(0.0, 0.0); 7];
+        // Half 1: peak x with x^2 = j1 (u - v0) + a0^2 / 2, or a hold at s1 a_max.
+        let r1 = j1 * (u - self.v0) + 0.5 * self.a0 * self.a0;
+        if r1 <= amax2 {
+            let x = self.s1 * r1.max(0.0).sqrt();
+            ph[0] = (j1, (x - self.a0) / j1);
+            ph[2] = (-j1, x / j1);
+        } else {
+            let am = self.s1 * self.a_max;
+            ph[0] = (j1, (am - self.a0) / j1);
+            ph[1] = (0.0, (u - self.v0 - (2.0 * am * am - self.a0 * self.a0) / (2.0 * j1)) / am);
+            ph[2] = (-j1, am / j1);
+        }
+        // Half 2: peak y with y^2 = j2 (vf - u) + af^2 / 2, or a hold at s2 a_max.
+        let r2 = j2 * (self.vf - u) + 0.5 * self.af * self.af;
+        if r2 <= amax2 {
+            let y = self.s2 * r2.max(0.0).sqrt();
+            ph[4] = (j2, y / j2);
+            ph[6] = (-j2, (y - self.af) / j2);
+        } else {
+            let am = self.s2 * self.a_max;
+            ph[4] = (j2, am / j2);
+            ph[5] = (0.0, (self.vf - u - (2.0 * am * am - self.af * self.af) / (2.0 * j2)) / am);
+            ph[6] = (-j2, (am - self.af) / j2);
+        }
+        let halves: f64 = ph.iter().map(|p| p.1).sum();
+        ph[3] = (0.0, t_s - halves);
+        (ph, 7)
+    }
+
+    /// g(u): final position error of the profile with cruise velocity u, and its cruise time.
+    fn g(&self, u: f64, t_s: f64, dp: f64) -> (f64, f64) {
+        let (ph, n) = self.phases(u, t_s);
+        let s = ph[..n].iter().fold(State::new(0.0, self.v0, self.a0), |s, &(j, t)| s.advance(j, t));
+        (s.p - dp, ph[3].1)
+    }
+}
+
+/// A valid profile of duration `t_s` with a cruise, halves in jerk directions `s1`, `s2`, or
+/// None when no sign change of g was found (not a proof that none exists).
+pub fn by_cruise_velocity(
+    start: State,
+    target: State,
+    lim: &DofLimits,
+    t_s: f64,
+    s1: f64,
+    s2: f64,
+) -> Option<Profile> {
+    let (v0, a0, vf, af) = (start.v, start.a, target.v, target.a);
+    let dp = target.p - start.p;
+    let jm = lim.j_max;
+    let h = Halves { j: jm, a_max: lim.a_max, a0, af, v0, vf, s1, s2 };
+    // Admissible u: each half's first phase runs forwards (its peak on the far side of the
+    // boundary acceleration), |u| <= v_max.
+    let c1 = (s1 * a0).max(0.0).powi(2) - 0.5 * a0 * a0;
+    let c2 = (s2 * af).max(0.0).powi(2) - 0.5 * af * af;
+    // s1 (u - v0) >= c1 / jm and s2 (vf - u) >= c2 / jm.
+    let (mut lo, mut hi) = (-lim.v_max, lim.v_max);
+    let b1 = v0 + s1 * c1 / jm;
+    if s1 > 0.0 {
+        lo = lo.max(b1)
+    } else {
+        hi = hi.min(b1)
+    }
+    let b2 = vf - s2 * c2 / jm;
+    if s2 > 0.0 {
+        hi = hi.min(b2)
+    } else {
+        lo = lo.max(b2)
+    }
+    if !(lo <= hi) {
+        return None;
+    }
+    // Sample points: uniform, plus the hold thresholds (where g's second derivative jumps).
+    let amax2 = lim.a_max * lim.a_max;
+    let th1 = v0 + s1 * (amax2 - 0.5 * a0 * a0) / jm;
+    let th2 = vf - s2 * (amax2 - 0.5 * af * af) / jm;
+    let mut us = [0.0; SAMPLES + 3];
+    let mut n = 0;
+    for k in 0..=SAMPLES {
+        us[n] = lo + (hi - lo) * k as f64 / SAMPLES as f64;
+        n += 1;
+    }
+    for th in [th1, th2] {
+        if th > lo && th < hi {
+            us[n] = th;
+            n += 1;
+        }
+    }
+    let us = &mut us[..n];
+    us.sort_unstable_by(f64::total_cmp);
+    let ok = |p: Profile| (p.duration_s() - t_s).abs() <= 1e-9 * (1.0 + t_s);
+    let make = |u: f64, _: f64| h.phases(u, t_s);
+    let (mut ua, (mut ga, mut ca)) = (us[0], h.g(us[0], t_s, dp));
+    for &ub in &us[1..] {
+        let (gb, cb) = h.g(ub, t_s, dp);
+        // A root with a cruise needs the cruise time non-negative at one end at least.
+        if (ga <= 0.0) != (gb <= 0.0) && (ca >= 0.0 || cb >= 0.0) {
+            let u = illinois(&h, t_s, dp, ua, ub, ga, gb);
+            if let Some(p) = build_refined(start, target, lim, u, 0.0, false, false, lim.v_max, &make)
+                && ok(p)
+            {
+                return Some(p);
+            }
+        }
+        (ua, ga, ca) = (ub, gb, cb);
+    }
+    None
+}
+
+/// Regula falsi with the Illinois modification on a bracket [a, b] of g.
+fn illinois(h: &Halves, t_s: f64, dp: f64, mut a: f64, mut b: f64, mut ga: f64, mut gb: f64) -> f64 {
+    let tol = 1e-12 * (dp.abs() + (a.abs() + b.abs()) * t_s);
+    let mut side = 0;
+    let mut x = a;
+    for _ in 0..60 {
+        x = (a * gb - b * ga) / (gb - ga);
+        if !x.is_finite() || x <= a.min(b) || x >= a.max(b) {
+            x = 0.5 * (a + b);
+        }
+        let (gx, _) = h.g(x, t_s, dp);
+        // Close enough for the Newton polish of the candidate that follows.
+        if gx.abs() <= tol || (b - a).abs() <= 4.0 * f64::EPSILON * (a.abs() + b.abs()) {
+            break;
+        }
+        if (gx <= 0.0) == (gb <= 0.0) {
+            b = x;
+            gb = gx;
+            if side == -1 {
+                ga *= 0.5;
+            }
+            side = -1;
+        } else {
+            a = x;
+            ga = gx;
+            if side == 1 {
+                gb *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    x
+}
