@@ -105,7 +105,7 @@ pub fn by_cruise_velocity(
     } else {
         lo = lo.max(b2)
     }
-    if !(lo <= hi) {
+    if lo > hi || !(lo.is_finite() && hi.is_finite()) {
         return None;
     }
     // Sample points: uniform, plus the hold thresholds (where g's second derivative jumps).
