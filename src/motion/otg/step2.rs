@@ -187,15 +187,18 @@ pub fn fixed_duration_with(
     for dir in [1.0, -1.0] {
         let j = dir * lim.j_max;
         let am = dir * amax;
-        // UDUD without holds: x = a1, y = a3 from the linear remainder, a5 from T.
+        // UDUD without holds: x = a1, y = a3, a5 = c - x + y from T. The final velocity
+        // v0 + (2x^2 - 2y^2 + 2 a5^2 - a0^2 - af^2) / (2j) is linear in y (its y^2 terms
+        // cancel), so y comes from it directly: the generated remainder of the position
+        // condition by it has no y term and cannot give y.
         let c = udud::poly_s2_udud_none(v0, a0, dp, vf, af, j, t_s);
         let (lo, hi) = peak_range(dir, a0, amax);
         let n = roots_in(&c, lo, hi, &mut roots);
         for &x in &roots[..n] {
             let make = |x: f64, _: f64| {
-                let (pp, qq) = udud::rem_s2_udud_none(v0, a0, dp, vf, af, j, t_s, x);
-                let y = -pp / qq;
-                let a5 = 0.5 * (a0 + af + j * t_s) - x + y;
+                let d = 0.5 * (a0 + af + j * t_s) - x;
+                let y = (2.0 * j * (vf - v0) + a0 * a0 + af * af - 2.0 * x * x - 2.0 * d * d) / (4.0 * d);
+                let a5 = d + y;
                 let mut ph = [(0.0, 0.0); 7];
                 ph[..4].copy_from_slice(&[
                     (j, (x - a0) / j),

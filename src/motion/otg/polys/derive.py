@@ -35,7 +35,10 @@ def resfam(name,args,phases,extra_sub=None):
     pe=clear(p-dp); ve=clear(v-vf)
     r=sp.resultant(sp.Poly(pe,y),sp.Poly(ve,y)).as_expr()
     emit_poly('poly_'+name,args+['x'] and args,sp.expand(r))
-    emit_rem('rem_'+name,args+['x'],pe,ve)
+    # Where the velocity condition is linear in y, the remainder has no y term: y comes from
+    # the velocity condition itself (written out in step2.rs for s2_udud_none).
+    if sp.Poly(ve,y).degree()>1:
+        emit_rem('rem_'+name,args+['x'],pe,ve)
 base=['v0','a0','dp','vf','af','j']
 # step 1
 resfam('s1_none',base,[(j,(x-a0)/j),(-j,(x-y)/j),(j,(af-y)/j)])
