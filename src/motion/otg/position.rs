@@ -280,6 +280,23 @@ pub fn step1(start: State, target: State, lim: &DofLimits) -> Step1 {
 /// `step1` into `out` (emptied first) with the polynomial solver `roots_in` (the closed-form
 /// one, or `roots::roots_in_isolated` as the fallback for ill-conditioned cases).
 pub fn step1_into(start: State, target: State, lim: &DofLimits, roots_in: Solver, out: &mut Step1) {
+    step1_families(start, target, lim, roots_in, false, out);
+}
+
+/// `step1_into` solving every family in both directions, without the pruning after a valid
+/// velocity-limited profile: the reference the pruned enumeration is tested against.
+pub fn step1_exhaustive(start: State, target: State, lim: &DofLimits, out: &mut Step1) {
+    step1_families(start, target, lim, roots_in, true, out);
+}
+
+fn step1_families(
+    start: State,
+    target: State,
+    lim: &DofLimits,
+    roots_in: Solver,
+    exhaustive: bool,
+    out: &mut Step1,
+) {
     out.len = 0;
     let out = &mut *out;
     let (v0, a0) = (start.v, start.a);
@@ -339,7 +356,16 @@ pub fn step1_into(start: State, target: State, lim: &DofLimits, roots_in: Solver
                 ];
                 let s = ph.iter().fold(start, |s, &(jj, t)| s.advance(jj, t.max(0.0)));
                 ph[3].1 = (target.p - s.p) / vm;
+                let before = out.len;
                 try_build(&ph, out);
+                // A valid profile cruising at v_max in this direction leaves no other profile
+                // in it: one without cruise peaks below v_max, and the distance of an
+                // accelerate-decelerate profile grows with its peak velocity, so it falls short
+                // of the target. The remaining families of this direction are skipped (checked
+                // against `step1_exhaustive` on random and extreme cases, tests/otg_step1.rs).
+                if out.len > before && !exhaustive {
+                    continue;
+                }
             }
         }
         // No velocity limit, neither acceleration limit: peaks x = a1, y = a2.

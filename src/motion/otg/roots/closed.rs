@@ -33,10 +33,11 @@ pub(super) fn solve(d: &[f64], n: usize, lo: f64, hi: f64, out: &mut [f64; MAX_R
     };
     let mut k = 0;
     let mut cand = [0.0; 6];
-    // Roots beyond [lo, hi] by more than its width are dropped unpolished. The margin is wide
-    // on purpose: with a small leading coefficient a raw root can be off by 5 % of the
-    // interval and still polish into it (the randomized cross-check found such cases).
-    let margin = (hi - lo) + 1e-9;
+    // Roots beyond [lo, hi] by more than its width are dropped unpolished, but only for a
+    // well-conditioned monic form: with a small leading coefficient a raw root can lie that far
+    // off and still polish into the interval (the randomized cross-check and a 4M-case
+    // comparison of step 1 against the previous solver found such cases).
+    let margin = if d[n].abs() >= 1e-2 { (hi - lo) + 1e-9 } else { f64::INFINITY };
     for &r in &raw[..nr] {
         if r < lo - margin || r > hi + margin {
             continue;

@@ -1,0 +1,77 @@
+//! Step 1 prunes the families of a direction once the profile cruising at v_max in it is valid
+//! (`position::step1_into`). The pruned enumeration must find every profile the exhaustive one
+//! finds, since the blocked intervals come from all of them; the only differences allowed are
+//! near-duplicates (durations within 1e-5 relative) at the boundary between two families,
+//! where the exhaustive enumeration reports the same profile twice. Random and extreme limits;
+//! `OTG_CASES=4000000 cargo test --release --test otg_step1` for the large run.
+
+use orbitrig::motion::otg::position::{DofLimits, Step1, step1_exhaustive, step1_into};
+use orbitrig::motion::otg::profile::{Profile, State};
+use orbitrig::motion::otg::roots::roots_in;
+
+struct Rng(u64);
+impl Rng {
+    fn f(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn r(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.f()
+    }
+    fn log(&mut self, lo: f64, hi: f64) -> f64 {
+        self.r(lo.ln(), hi.ln()).exp()
+    }
+}
+
+#[test]
+fn pruned_step1_finds_every_profile_of_the_exhaustive_one() {
+    let n: usize = std::env::var("OTG_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(40_000);
+    let mut rng = Rng(12345);
+    let empty = || Step1 { profiles: [Profile::EMPTY; Step1::CAP], len: 0 };
+    let (mut pruned, mut full) = (empty(), empty());
+    let mut several = 0;
+    for k in 0..n {
+        let extreme = k % 2 == 1;
+        let (vm, am, jm) = if extreme {
+            (rng.log(1e-3, 1e3), rng.log(1e-3, 1e3), rng.log(1e-3, 1e4))
+        } else {
+            (rng.r(0.5, 3.0), rng.r(1.0, 5.0), rng.r(2.0, 20.0))
+        };
+        // States inside the limits, a fifth of the velocities and accelerations exactly zero.
+        let cap = am.min((2.0 * jm * vm).sqrt() * 0.999);
+        let state = |rng: &mut Rng| {
+            let a = if rng.f() < 0.2 { 0.0 } else { rng.r(-cap, cap) };
+            let lim = vm - a * a / (2.0 * jm);
+            let v = if rng.f() < 0.2 { 0.0 } else { rng.r(-lim, lim) };
+            (v, a)
+        };
+        let ((v0, a0), (vf, af)) = (state(&mut rng), state(&mut rng));
+        let scale = if extreme { rng.log(1e-3, 1e3) } else { 2.0 };
+        let (p0, pf) = (rng.r(-scale, scale), rng.r(-scale, scale));
+        let lim = DofLimits { v_max: vm, a_max: am, j_max: jm };
+        let (start, target) = (State::new(p0, v0, a0), State::new(pf, vf, af));
+        step1_into(start, target, &lim, roots_in, &mut pruned);
+        step1_exhaustive(start, target, &lim, &mut full);
+        several += usize::from(full.len > 1);
+        let near = |d: f64, set: &Step1| set.durations().any(|x| (x - d).abs() <= 1e-5 * (1.0 + d));
+        for d in full.durations() {
+            assert!(
+                near(d, &pruned),
+                "case {k}: {d} s lost; pruned {:?}, exhaustive {:?}",
+                pd(&pruned),
+                pd(&full)
+            );
+        }
+        for d in pruned.durations() {
+            assert!(near(d, &full), "case {k}: {d} s only when pruned");
+        }
+    }
+    // The comparison means something only if cases with several profiles occur.
+    assert!(several * 200 >= n, "{several} of {n} cases with several profiles");
+}
+
+fn pd(s: &Step1) -> Vec<f64> {
+    s.durations().collect()
+}
