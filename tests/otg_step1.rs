@@ -6,7 +6,7 @@
 //! `OTG_CASES=4000000 cargo test --release --test otg_step1` for the large run.
 
 use orbitrig::motion::otg::position::{DofLimits, Step1, step1_exhaustive, step1_into};
-use orbitrig::motion::otg::profile::{Profile, State};
+use orbitrig::motion::otg::profile::State;
 use orbitrig::motion::otg::roots::roots_in;
 
 struct Rng(u64);
@@ -29,8 +29,7 @@ impl Rng {
 fn pruned_step1_finds_every_profile_of_the_exhaustive_one() {
     let n: usize = std::env::var("OTG_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(40_000);
     let mut rng = Rng(12345);
-    let empty = || Step1 { profiles: [Profile::EMPTY; Step1::CAP], len: 0 };
-    let (mut pruned, mut full) = (empty(), empty());
+    let (mut pruned, mut full) = (Step1::EMPTY, Step1::EMPTY);
     let mut several = 0;
     for k in 0..n {
         let extreme = k % 2 == 1;

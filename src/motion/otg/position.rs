@@ -214,22 +214,33 @@ pub fn peak_range(dir: f64, from: f64, a_max: f64) -> (f64, f64) {
     if dir > 0.0 { (from - w, a_max + w) } else { (-a_max - w, from + w) }
 }
 
-/// Valid step-1 profiles of one DOF, sorted by duration (duplicates removed).
+/// Valid step-1 profiles of one DOF, sorted by duration (duplicates removed), with their
+/// durations (looked up many times during synchronisation).
 #[derive(Debug, Clone, Copy)]
 pub struct Step1 {
     pub profiles: [Profile; Self::CAP],
+    durations_s: [f64; Self::CAP],
     pub len: usize,
 }
 
 impl Step1 {
     pub const CAP: usize = 8;
+    pub const EMPTY: Self =
+        Self { profiles: [Profile::EMPTY; Self::CAP], durations_s: [0.0; Self::CAP], len: 0 };
+
+    /// A single profile (the velocity interface's fastest).
+    pub fn set_single(&mut self, p: Profile) {
+        self.durations_s[0] = p.duration_s();
+        self.profiles[0] = p;
+        self.len = 1;
+    }
 
     fn insert(&mut self, p: Profile) {
         let t = p.duration_s();
         let tol = 1e-9 * (1.0 + t);
         let mut i = 0;
         while i < self.len {
-            let ti = self.profiles[i].duration_s();
+            let ti = self.durations_s[i];
             if (ti - t).abs() <= tol {
                 return;
             }
@@ -243,7 +254,9 @@ impl Step1 {
         }
         let end = self.len.min(Self::CAP - 1);
         self.profiles.copy_within(i..end, i + 1);
+        self.durations_s.copy_within(i..end, i + 1);
         self.profiles[i] = p;
+        self.durations_s[i] = t;
         self.len = (self.len + 1).min(Self::CAP);
     }
 
@@ -251,8 +264,19 @@ impl Step1 {
         self.profiles[..self.len].first()
     }
 
+    /// Duration of the fastest profile (0 when there is none).
+    pub fn fastest_s(&self) -> f64 {
+        if self.len > 0 { self.durations_s[0] } else { 0.0 }
+    }
+
     pub fn durations(&self) -> impl Iterator<Item = f64> + '_ {
-        self.profiles[..self.len].iter().map(Profile::duration_s)
+        self.durations_s[..self.len].iter().copied()
+    }
+
+    /// The profile of duration `t_s` (within `tol`), if step 1 found one.
+    pub fn with_duration(&self, t_s: f64, tol: f64) -> Option<&Profile> {
+        let i = self.durations_s[..self.len].iter().position(|d| (d - t_s).abs() <= tol)?;
+        Some(&self.profiles[i])
     }
 
     /// Blocked intervals (open): with 2k+1 valid profiles sorted by duration, the durations
@@ -261,10 +285,10 @@ impl Step1 {
     /// decides.
     pub fn blocked(&self) -> [(f64, f64); 2] {
         let none = (f64::NAN, f64::NAN);
-        let d = |i: usize| self.profiles[i].duration_s();
+        let d = &self.durations_s;
         match self.len {
-            3 | 4 if self.len % 2 == 1 => [(d(1), d(2)), none],
-            5..=7 if self.len % 2 == 1 => [(d(1), d(2)), (d(3), d(4))],
+            3 => [(d[1], d[2]), none],
+            5 | 7 => [(d[1], d[2]), (d[3], d[4])],
             _ => [none, none],
         }
     }
@@ -272,7 +296,7 @@ impl Step1 {
 
 /// Step 1 for one DOF from `start` (inside the limits) to `target`.
 pub fn step1(start: State, target: State, lim: &DofLimits) -> Step1 {
-    let mut out = Step1 { profiles: [Profile::EMPTY; Step1::CAP], len: 0 };
+    let mut out = Step1::EMPTY;
     step1_into(start, target, lim, roots_in, &mut out);
     out
 }

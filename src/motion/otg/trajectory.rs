@@ -171,6 +171,8 @@ impl<const N: usize> Trajectory<N> {
 #[derive(Debug, Clone, Copy)]
 struct DofPlan {
     brake: Profile,
+    /// Duration of `brake`.
+    offset_s: f64,
     start: State,
     target: State,
     lim: DofLimits,
@@ -184,15 +186,16 @@ struct DofPlan {
 impl DofPlan {
     const EMPTY: Self = Self {
         brake: Profile::EMPTY,
+        offset_s: 0.0,
         start: State::new(0.0, 0.0, 0.0),
         target: State::new(0.0, 0.0, 0.0),
         lim: DofLimits { v_max: 1.0, a_max: 1.0, j_max: 1.0 },
-        step1: Step1 { profiles: [Profile::EMPTY; Step1::CAP], len: 0 },
+        step1: Step1::EMPTY,
         vel_set: None,
     };
 
     fn offset(&self) -> f64 {
-        self.brake.duration_s()
+        self.offset_s
     }
 
     fn fastest(&self) -> &Profile {
@@ -200,7 +203,7 @@ impl DofPlan {
     }
 
     fn total_min(&self) -> f64 {
-        self.offset() + self.fastest().duration_s()
+        self.offset() + self.step1.fastest_s()
     }
 
     /// Whether total duration `t` lies in a blocked interval of this DOF.
@@ -210,7 +213,7 @@ impl DofPlan {
             return !set.contains(tm);
         }
         let tol = 1e-12 * (1.0 + tm);
-        tm < self.fastest().duration_s() - tol
+        tm < self.step1.fastest_s() - tol
             || self.step1.blocked().iter().any(|&(lo, hi)| tm > lo + tol && tm < hi - tol)
     }
 
@@ -218,9 +221,7 @@ impl DofPlan {
     fn solve(&self, t: f64, interface: Interface) -> Option<Profile> {
         let tm = t - self.offset();
         let tol = 1e-12 * (1.0 + tm);
-        if let Some(p) =
-            self.step1.profiles[..self.step1.len].iter().find(|p| (p.duration_s() - tm).abs() <= tol)
-        {
+        if let Some(p) = self.step1.with_duration(tm, tol) {
             return Some(*p);
         }
         match interface {
@@ -256,12 +257,13 @@ fn plan_dof<const N: usize>(
     let brake = if inside(s0, &lim) { Profile::new(s0) } else { brake(s0, &lim) };
     let start = brake.end();
     (plan.brake, plan.start, plan.target, plan.lim) = (brake, start, target, lim);
+    plan.offset_s = brake.duration_s();
     match input.interface {
         Interface::Position => {
             position::step1_into(start, target, &lim, roots_in, &mut plan.step1);
             // None, or an even count (a profile missed or duplicated): retry by isolation.
             if plan.step1.len.is_multiple_of(2) {
-                let mut again = Step1 { profiles: [Profile::EMPTY; Step1::CAP], len: 0 };
+                let mut again = Step1::EMPTY;
                 position::step1_into(start, target, &lim, roots_in_isolated, &mut again);
                 if again.len % 2 == 1 || plan.step1.len == 0 {
                     plan.step1 = again;
@@ -271,8 +273,7 @@ fn plan_dof<const N: usize>(
         }
         Interface::Velocity => {
             let fastest = velocity::time_optimal(start, target, &lim).ok_or(OtgError::NoProfile { dof })?;
-            plan.step1.profiles[0] = fastest;
-            plan.step1.len = 1;
+            plan.step1.set_single(fastest);
             plan.vel_set = Some(velocity::duration_set(start, target, &lim, fastest.duration_s()));
         }
     }
