@@ -212,3 +212,26 @@ fn step2_reaches_every_duration_of_a_dof_without_blocked_intervals() {
         assert!(valid(&p, target, &lim), "T = {t}");
     }
 }
+
+/// Durations only reachable with a zero-jerk phase at an intermediate acceleration (+j, hold at
+/// 1.96 of a_max 2.08, -j, hold at the target acceleration): no family with holds only at the
+/// limits or a cruise at a = 0 has them (2.6145 s .. 2.8237 s here, found LP-feasible), and
+/// `step2_hold` does. Step 1 finds a single profile, so none of these durations is blocked.
+#[test]
+fn step2_reaches_durations_that_need_a_hold_at_a_free_acceleration() {
+    use orbitrig::motion::otg::position::{DofLimits, step1, valid};
+    use orbitrig::motion::otg::profile::State;
+    use orbitrig::motion::otg::step2::fixed_duration;
+    let lim = DofLimits { v_max: 2.5238570378312906, a_max: 2.0751718183857766, j_max: 7.382669755310361 };
+    let start = State::new(-1.4636575790934145, -2.0842701427240593, 0.2762719922768868);
+    let target = State::new(-0.5341185948026528, 2.3994392623063883, -0.8303666006190655);
+    let s1 = step1(start, target, &lim);
+    assert_eq!(s1.len, 1, "one step-1 profile: no blocked interval");
+    let t_min = s1.fastest().expect("profile").duration_s();
+    for k in 0..=400 {
+        let t = t_min * (1.0 + 2.0 * k as f64 / 400.0);
+        let p = fixed_duration(start, target, &lim, t).unwrap_or_else(|| panic!("no profile of {t} s"));
+        assert!((p.duration_s() - t).abs() <= 1e-9 * t, "{} vs {t}", p.duration_s());
+        assert!(valid(&p, target, &lim), "T = {t}");
+    }
+}

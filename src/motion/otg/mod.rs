@@ -19,6 +19,7 @@ pub mod profile;
 pub mod roots;
 pub mod step2;
 pub mod step2_cruise;
+pub mod step2_hold;
 pub mod trajectory;
 pub mod vc;
 pub mod velocity;

@@ -12,10 +12,12 @@ use super::position::{DofLimits, Phases, build_refined, peak_range};
 use super::profile::{Profile, State};
 use super::roots::{MAX_ROOTS, Solver, roots_in};
 use super::step2_cruise::by_cruise_velocity;
+use super::step2_hold::with_free_holds;
 
 /// A valid profile of one DOF with duration `t_s` (None when no family has one): the cruise
 /// profiles by their cruise velocity first (`step2_cruise`, the common case), then every
-/// family by its polynomial.
+/// family by its polynomial, and last the profiles with holds at free accelerations
+/// (`step2_hold`) for the durations no family reaches.
 pub fn fixed_duration(start: State, target: State, lim: &DofLimits, t_s: f64) -> Option<Profile> {
     if !(t_s.is_finite() && t_s >= 0.0) {
         return None;
@@ -24,6 +26,7 @@ pub fn fixed_duration(start: State, target: State, lim: &DofLimits, t_s: f64) ->
         .into_iter()
         .find_map(|(s1, s2)| by_cruise_velocity(start, target, lim, t_s, s1, s2))
         .or_else(|| fixed_duration_with(start, target, lim, t_s, roots_in))
+        .or_else(|| with_free_holds(start, target, lim, t_s))
 }
 
 /// The halves' jerk directions in order of likelihood: towards the mean velocity dp / T from
