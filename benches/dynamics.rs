@@ -1,5 +1,5 @@
 //! criterion benches (dynamics): RNEA with the SITS, the F/T sensor reading from a joint
-//! state, and the mechanical energy. Run: `cargo bench --bench dynamics`.
+//! state, both from one pass against the two separate calls, and the mechanical energy. Run: `cargo bench --bench dynamics`.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -23,6 +23,15 @@ fn benches(c: &mut Criterion) {
     c.bench_function("rnea_gravity_only", |b| b.iter(|| dynamics.gravity_torques(black_box(&q))));
     c.bench_function("ft_wrench_from_joints", |b| {
         b.iter(|| dynamics.wrench_from_joints(black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    c.bench_function("torques_and_wrench_one_pass", |b| {
+        b.iter(|| dynamics.torques_and_wrench(black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    c.bench_function("rnea_then_ft_wrench_two_passes", |b| {
+        b.iter(|| {
+            let tau = dynamics.inverse_dynamics(black_box(&q), black_box(&qd), black_box(&qdd));
+            (tau, dynamics.wrench_from_joints(black_box(&q), black_box(&qd), black_box(&qdd)))
+        })
     });
     c.bench_function("dynamics_new", |b| b.iter(|| Dynamics::new(black_box(&robot))));
     c.bench_function("mechanical_energy", |b| {

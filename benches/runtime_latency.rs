@@ -8,8 +8,10 @@
 //!    another process: lateness histogram and missed cycles, next to a bare
 //!    absolute-deadline `clock_nanosleep` loop with the same RT set-up in the same run.
 //!
-//! `ORBITRIG_BENCH_SECONDS` (default 60) sets each loop's duration,
-//! `ORBITRIG_BENCH_ROUNDTRIPS` (default 20000) the round trips per block.
+//! `ORBITRIG_BENCH_SECONDS` (default 60) sets each loop's duration (0 skips the loops),
+//! `ORBITRIG_BENCH_ROUNDTRIPS` (default 20000) the round trips per block,
+//! `ORBITRIG_BENCH_MOCK` another `orbitrig-bridge-mock` binary to measure (default: the one
+//! built with this bench), e.g. an older build for an A/B comparison in the same run.
 
 use std::process::{Child, Command, Stdio};
 use std::sync::Arc;
@@ -125,7 +127,10 @@ fn row(name: &str, h: &Histogram<u64>, extra: &str) {
 
 fn bridge_cmd(prefix: &str, extra: &[&str]) -> Kill {
     Kill(
-        Command::new(env!("CARGO_BIN_EXE_orbitrig-bridge-mock"))
+        Command::new(
+            std::env::var_os("ORBITRIG_BENCH_MOCK")
+                .unwrap_or_else(|| env!("CARGO_BIN_EXE_orbitrig-bridge-mock").into()),
+        )
             .args(["--prefix", prefix])
             .args(extra)
             .stdout(Stdio::null())
@@ -161,11 +166,16 @@ fn bench_round_trip(n: u64) {
         drop(child);
     }
     row("raw iceoryx2 echo (same payloads)", &raw, "");
-    let ratio = mock.value_at_quantile(0.5) as f64 / raw.value_at_quantile(0.5) as f64;
+    let ratio = |q: f64| mock.value_at_quantile(q) as f64 / raw.value_at_quantile(q) as f64;
     row(
         "orbitrig-bridge-mock (dynamics, F/T, limit count)",
         &mock,
-        &format!("p50 ratio {ratio:.2}x (goal <= 1.5x)"),
+        &format!("p50 ratio {:.2}x (goal <= 1.5x), p99 ratio {:.2}x", ratio(0.5), ratio(0.99)),
+    );
+    println!(
+        "\np50 in ns: raw {}, mock {}",
+        raw.value_at_quantile(0.5),
+        mock.value_at_quantile(0.5)
     );
 }
 
@@ -232,7 +242,7 @@ fn main() {
     let n = env_u64("ORBITRIG_BENCH_ROUNDTRIPS", 20_000);
     println!("# orbitrig runtime latency ({} s per loop)", secs);
     bench_round_trip(n);
-    for rate in [1000.0, 4000.0] {
+    for rate in [1000.0, 4000.0].into_iter().filter(|_| secs > 0) {
         println!(
             "\n## Servo loop at {rate} Hz for {secs} s (replaying Example 1, mock bridge in another process)\n"
         );

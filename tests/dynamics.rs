@@ -1,6 +1,7 @@
 //! Physics checks of the dynamics and the F/T sensor model against `config/robots/kr60.toml`:
 //! energy balance, virtual work under gravity, friction dissipation, the Lagrangian, and the
-//! SITS's momentum balance, each from finite differences of the forward kinematics alone.
+//! SITS's momentum balance, each from finite differences of the forward kinematics alone; and
+//! the one-pass torques + reading against the two separate recursions.
 
 use std::path::Path;
 use std::sync::LazyLock;
@@ -348,6 +349,65 @@ proptest! {
             let jw = vee(&(d1(|s| *sensor(s).rotation.matrix(), 0.0, 1e-4) * sensor(0.0).rotation.matrix().transpose()));
             let expected = -(jv.dot(&f) + jw.dot(&n));
             prop_assert!(close(tau[j], expected, 1e-6, 1e-8), "joint {}: {} vs {}", j + 1, tau[j], expected);
+        }
+    }
+}
+
+/// `|a − b| ≤ rel · |b|` over the whole vector (components may cancel to ~0, the vector does not).
+fn close_rel<const D: usize>(a: &nalgebra::SVector<f64, D>, b: &nalgebra::SVector<f64, D>, rel: f64) -> bool {
+    (a - b).norm() <= rel * b.norm()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// One Newton–Euler pass gives what the two separate recursions give: the RNEA's torques
+    /// (rigid, friction, total) and the F/T reading from the flange motion, for any sensor
+    /// mounting, to rounding.
+    #[test]
+    fn one_pass_equals_the_two_recursions(tr in traj(), t in 0.0f64..5.0, mount in sensor_pose(), use_mount in any::<bool>()) {
+        let mut robot = KR60.clone();
+        if use_mount {
+            robot.ft_sensor = mount;
+        }
+        let dynamics = Dynamics::new(&robot);
+        let (q, qd, qdd) = (tr.q(t), tr.qd(t), tr.qdd(t));
+        let one = dynamics.torques_and_wrench(&q, &qd, &qdd);
+        let tau = dynamics.inverse_dynamics(&q, &qd, &qdd);
+        let w = dynamics.wrench_from_joints(&q, &qd, &qdd);
+        // Same recursion, same operations: the torques are bit-identical.
+        prop_assert_eq!(one.torques, tau);
+        // The wrench takes another route (gravity through the chain instead of rotated once).
+        prop_assert!(close_rel(&one.wrench.force_n, &w.force_n, 1e-12), "f {} vs {}", one.wrench.force_n, w.force_n);
+        prop_assert!(close_rel(&one.wrench.torque_nm, &w.torque_nm, 1e-12), "n {} vs {}", one.wrench.torque_nm, w.torque_nm);
+    }
+
+    /// The one-pass outputs on their own satisfy the physics the separate ones do: the drives'
+    /// power is dE/dt plus the friction's Σ C q̇², and the payload's share of the rigid torques
+    /// is the reading from the same call mapped through the sensor Jacobian, −J_sᵀ (f, n).
+    #[test]
+    fn one_pass_balances_energy_and_payload_wrench(tr in traj(), t in 0.0f64..5.0, mount in sensor_pose()) {
+        let mut robot = KR60.clone();
+        robot.ft_sensor = mount;
+        let mut bare = robot.clone();
+        bare.payload.mass_kg = 0.0;
+        bare.payload.inertia_kgm2 = Matrix3::zeros();
+        let (q, qd, qdd) = (tr.q(t), tr.qd(t), tr.qdd(t));
+        let one = Dynamics::new(&robot).torques_and_wrench(&q, &qd, &qdd);
+        let dissipation: f64 = (0..N_JOINTS).map(|i| robot.viscous_friction_nms_rad[i] * qd[i] * qd[i]).sum();
+        let de_dt = d1(|s| mechanical_energy(&robot, &tr.q(s), &tr.qd(s)).total_j(), t, DT_S);
+        let scale = joint_power_w(&one.torques.total_nm, &qd);
+        let residual = one.torques.total_nm.dot(&qd) - de_dt - dissipation;
+        prop_assert!(residual.abs() <= 1e-6 + 1e-8 * scale, "residual {residual} W, scale {scale} W");
+        let payload_tau = one.torques.rigid_nm - Dynamics::new(&bare).torques_and_wrench(&q, &qd, &qdd).torques.rigid_nm;
+        let (f, n) = to_ground(&robot, &q, &one.wrench);
+        for j in 0..N_JOINTS {
+            let e = unit(j);
+            let sensor = |s: f64| robot.fk(&(q + e * s)) * robot.ft_sensor;
+            let jv = d1(|s| sensor(s).translation.vector, 0.0, 1e-4);
+            let jw = vee(&(d1(|s| *sensor(s).rotation.matrix(), 0.0, 1e-4) * sensor(0.0).rotation.matrix().transpose()));
+            let expected = -(jv.dot(&f) + jw.dot(&n));
+            prop_assert!(close(payload_tau[j], expected, 1e-6, 1e-8), "joint {}: {} vs {}", j + 1, payload_tau[j], expected);
         }
     }
 }

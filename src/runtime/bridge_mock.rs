@@ -124,6 +124,13 @@ impl Noise {
         let (u, v) = (self.uniform(), self.uniform());
         (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
     }
+
+    /// The next state's six standard-normal draws (Fx, Fy, Fz, Mx, My, Mz), in the order
+    /// the generator yields them. The sequence does not depend on the state, so the mock
+    /// draws a state's noise after publishing the one before, off the round trip.
+    fn gauss6(&mut self) -> [f64; 6] {
+        std::array::from_fn(|_| self.gauss())
+    }
 }
 
 fn jv(a: &[f64; N_JOINTS]) -> JointVector {
@@ -154,8 +161,13 @@ pub fn run(cfg: &MockConfig, shutdown: &AtomicBool) -> Result<MockReport, MockEr
     let stale_ticks = stale_ns.div_ceil(poll_ns);
     let nominal_period_ns = cfg.period_s * 1e9;
     let mut noise = Noise(cfg.seed.max(1));
+    // The noise of the next computed state, drawn ahead (see `Noise::gauss6`).
+    let mut next_noise = noise.gauss6();
     let mut report = MockReport::default();
     let mut recorded: Vec<Setpoint> = Vec::new();
+    // Setpoints received since the last state, moved into `recorded` after publishing, so
+    // the record's growth (a reallocation now and then) stays off the round trip.
+    let mut record_pending: Vec<Setpoint> = Vec::with_capacity(if cfg.record.is_some() { 64 } else { 0 });
     // Delay line of applied setpoints; the measured state is the oldest.
     let mut line: std::collections::VecDeque<Setpoint> =
         std::collections::VecDeque::with_capacity(cfg.lag_cycles + 2);
@@ -218,7 +230,7 @@ pub fn run(cfg: &MockConfig, shutdown: &AtomicBool) -> Result<MockReport, MockEr
             report.last_sequence = sp.sequence;
             last_received = sp;
             if cfg.record.is_some() {
-                recorded.push(sp);
+                record_pending.push(sp);
             }
             line.push_back(sp);
             fresh = true;
@@ -298,14 +310,16 @@ pub fn run(cfg: &MockConfig, shutdown: &AtomicBool) -> Result<MockReport, MockEr
         if matches!(fault, Some(Fault::Silence { .. })) {
             continue;
         }
-        if !matches!(fault, Some(Fault::Freeze { .. })) {
+        let computed = !matches!(fault, Some(Fault::Freeze { .. }));
+        if computed {
             let (q, qd, qdd) = (jv(&measured.q_rad), jv(&measured.qd_rad_s), jv(&measured.qdd_rad_s2));
-            let tau = dynamics.inverse_dynamics(&q, &qd, &qdd).total_nm;
-            let w = dynamics.wrench_from_joints(&q, &qd, &qdd);
+            // τ and the F/T reading from one Newton–Euler pass.
+            let tw = dynamics.torques_and_wrench(&q, &qd, &qdd);
+            let (tau, w) = (tw.torques.total_nm, tw.wrench);
             let mut wrench =
                 [w.force_n.x, w.force_n.y, w.force_n.z, w.torque_nm.x, w.torque_nm.y, w.torque_nm.z];
             for (k, v) in wrench.iter_mut().enumerate() {
-                *v += cfg.bias[k] + cfg.noise_sigma[k / 3] * noise.gauss();
+                *v += cfg.bias[k] + cfg.noise_sigma[k / 3] * next_noise[k];
             }
             st.sequence += 1;
             st.time_ns = now;
@@ -323,15 +337,22 @@ pub fn run(cfg: &MockConfig, shutdown: &AtomicBool) -> Result<MockReport, MockEr
                 Some(Fault::Nan { .. }) => st.q_rad[0] = f64::NAN,
                 _ => {}
             }
-            if matches!(fault, Some(Fault::FtExcursion { .. } | Fault::Nan { .. } | Fault::Backwards { .. }))
-            {
-                report.faulty_states += 1;
-            }
         }
         if ports.state.send_copy(st).is_ok() {
             report.states_sent += 1;
         }
+        // Bookkeeping that does not change the state just published.
+        if computed {
+            if matches!(fault, Some(Fault::FtExcursion { .. } | Fault::Nan { .. } | Fault::Backwards { .. }))
+            {
+                report.faulty_states += 1;
+            }
+            // The next state's noise, exactly as if drawn when that state is due.
+            next_noise = noise.gauss6();
+        }
+        recorded.append(&mut record_pending);
     }
+    recorded.append(&mut record_pending);
     if let Some(path) = &cfg.record {
         write_record(path, &recorded)?;
     }

@@ -44,9 +44,27 @@ fn sensor_wrench(
 ) -> Wrench {
     // Into flange (= SITS) axes, where the inertia tensor is constant.
     let to_flange = flange_rotation_ground.inverse();
-    let omega = to_flange * omega_ground;
-    let alpha = to_flange * alpha_ground;
-    let f = (to_flange * (gravity_ground_m_s2 - centroid_acc_ground)) * payload.mass_kg;
+    sensor_wrench_flange(
+        payload,
+        ft_sensor,
+        &(to_flange * omega_ground),
+        &(to_flange * alpha_ground),
+        &(to_flange * (gravity_ground_m_s2 - centroid_acc_ground)),
+    )
+}
+
+/// The sensor reading from the SITS's motion in flange (= SITS) axes: ω, α and g − a_c
+/// (gravity minus the centroid's acceleration). The common core of [`sensor_wrench`] and
+/// [`Dynamics::torques_and_wrench`], whose gravity-trick recursion yields a_c − g directly.
+#[inline(always)]
+pub(super) fn sensor_wrench_flange(
+    payload: &RigidBody,
+    ft_sensor: &IsometryMatrix3<f64>,
+    omega: &Vector3<f64>,
+    alpha: &Vector3<f64>,
+    gravity_minus_centroid_acc: &Vector3<f64>,
+) -> Wrench {
+    let f = gravity_minus_centroid_acc * payload.mass_kg;
     let i = &payload.inertia_kgm2;
     let euler = i * alpha + omega.cross(&(i * omega));
     let r = payload.com_m - ft_sensor.translation.vector;

@@ -7,13 +7,17 @@
 //! - [`mechanical_energy`]: kinetic + potential energy from the kinematics alone.
 //! - [`wrench_from_motion`], [`wrench_from_joints`], [`WrenchError`]: the sensor reading
 //!   for a given SITS motion and for a joint trajectory, and their error against γ_M (Eq. 9, 11).
+//! - [`Dynamics::torques_and_wrench`]: τ and the sensor reading from one recursion
+//!   ([`TorquesAndWrench`]).
 
 pub mod energy;
 pub mod ft_sensor;
+pub mod one_pass;
 pub mod power;
 pub mod rnea;
 
 pub use energy::{MechanicalEnergy, mechanical_energy};
 pub use ft_sensor::{WorstAxis, Wrench, WrenchAxis, WrenchError, wrench_from_joints, wrench_from_motion};
+pub use one_pass::TorquesAndWrench;
 pub use power::joint_power_w;
 pub use rnea::{Dynamics, FlangeMotion, JointTorques, combine_bodies};

@@ -65,7 +65,7 @@ pub struct FlangeMotion {
 pub struct Dynamics {
     links: [LinkConst; N_JOINTS],
     /// −g in DH frame 0: the base acceleration that makes gravity appear in every link.
-    base_acc_m_s2: Vector3<f64>,
+    pub(super) base_acc_m_s2: Vector3<f64>,
     base_rotation: Rotation3<f64>,
     pub(super) gravity_ground_m_s2: Vector3<f64>,
     pub(super) payload: RigidBody,
@@ -109,12 +109,15 @@ fn to_parent(l: &LinkConst, st: f64, ct: f64, v: &Vector3<f64>) -> Vector3<f64> 
 
 /// Velocities and accelerations of one link from the forward recursion, frame i.
 #[derive(Debug, Clone, Copy)]
-struct LinkKinematics {
-    omega: Vector3<f64>,
-    alpha: Vector3<f64>,
+pub(super) struct LinkKinematics {
+    pub(super) omega: Vector3<f64>,
+    pub(super) alpha: Vector3<f64>,
     /// Acceleration of o_i (including −g when the recursion starts from the gravity trick).
-    acc: Vector3<f64>,
+    pub(super) acc: Vector3<f64>,
 }
+
+/// The forward recursion's result: every link's motion, and sin/cos of every DH angle.
+pub(super) type ForwardPass = ([LinkKinematics; N_JOINTS], [(f64, f64); N_JOINTS]);
 
 impl Dynamics {
     /// Precomputes the per-link constants, merging the payload into link 6.
@@ -153,13 +156,13 @@ impl Dynamics {
     /// Forward recursion (outward): ω, α and origin acceleration of every link in its own
     /// frame, plus sin/cos of every DH angle for the backward pass.
     #[inline(always)]
-    fn forward(
+    pub(super) fn forward(
         &self,
         q: &JointVector,
         qd: &JointVector,
         qdd: &JointVector,
         base_acc: Vector3<f64>,
-    ) -> ([LinkKinematics; N_JOINTS], [(f64, f64); N_JOINTS]) {
+    ) -> ForwardPass {
         let mut kin =
             [LinkKinematics { omega: Vector3::zeros(), alpha: Vector3::zeros(), acc: Vector3::zeros() };
                 N_JOINTS];
@@ -190,9 +193,16 @@ impl Dynamics {
     /// Rigid-body joint torques τ(q, q̇, q̈) of links and payload under gravity, without
     /// friction (Eq. 10). Units: rad, rad/s, rad/s² in; N m out.
     pub fn rigid_body_torques(&self, q: &JointVector, qd: &JointVector, qdd: &JointVector) -> JointVector {
-        // Outward: the links' motion, then each link's inertial force F = m a_c and moment
-        // N = I α + ω × I ω about its centre of mass, frame i.
         let (kin, sc) = self.forward(q, qd, qdd, self.base_acc_m_s2);
+        self.backward(&kin, &sc)
+    }
+
+    /// Backward recursion (inward) over a forward pass started with the gravity trick:
+    /// the rigid-body joint torques (N m).
+    #[inline(always)]
+    pub(super) fn backward(&self, kin: &[LinkKinematics; N_JOINTS], sc: &[(f64, f64); N_JOINTS]) -> JointVector {
+        // Each link's inertial force F = m a_c and moment N = I α + ω × I ω about its
+        // centre of mass, frame i.
         let mut big_f = [Vector3::zeros(); N_JOINTS];
         let mut big_n = [Vector3::zeros(); N_JOINTS];
         for i in 0..N_JOINTS {
