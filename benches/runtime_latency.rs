@@ -12,6 +12,12 @@
 //! `ORBITRIG_BENCH_ROUNDTRIPS` (default 20000) the round trips per block,
 //! `ORBITRIG_BENCH_MOCK` another `orbitrig-bridge-mock` binary to measure (default: the one
 //! built with this bench), e.g. an older build for an A/B comparison in the same run.
+//! `ORBITRIG_BENCH_ECHO_DRAIN=1` adds a third peer: the echo answering only after emptying
+//! the setpoint queue, as the mock does (one more, empty, `receive` per round trip).
+//! For investigating the loops: `ORBITRIG_BENCH_RATES` (default `1000,4000`),
+//! `ORBITRIG_BENCH_LOOP_MOCK_ARGS` (extra arguments, space-separated, for the loops' mock),
+//! `ORBITRIG_BENCH_BARE_PEER=1` (a mock process runs next to the bare loop too, idle:
+//! no setpoints, but polling and publishing states at the loop's rate as in the servo run).
 
 use std::process::{Child, Command, Stdio};
 use std::sync::Arc;
@@ -39,17 +45,26 @@ fn env_u64(name: &str, default: u64) -> u64 {
     std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
 }
 
-/// The raw echo peer: copies each setpoint's sequence into a state, nothing else.
-fn echo(prefix: &str) {
+/// The raw echo peer: copies each setpoint's sequence into a state, nothing else. With
+/// `drain`, it first empties the queue and answers the newest setpoint, as the mock does.
+fn echo(prefix: &str, drain: bool) {
     let names = ServiceNames::new(prefix).unwrap();
     let (node, _) = orbitrig_ipc::ports::node(&format!("bench-echo-{}", std::process::id())).unwrap();
     let ports = BridgePorts::open(&node, &names).unwrap();
     let mut st = orbitrig_ipc::State::zeroed();
     loop {
+        let mut fresh = false;
         while let Ok(Some(sp)) = ports.setpoint.receive() {
             st.sequence += 1;
             st.last_setpoint_sequence = sp.sequence;
             st.q_rad = sp.q_rad;
+            if drain {
+                fresh = true;
+            } else {
+                let _ = ports.state.send_copy(st);
+            }
+        }
+        if fresh {
             let _ = ports.state.send_copy(st);
         }
         std::hint::spin_loop();
@@ -146,17 +161,29 @@ fn bench_round_trip(n: u64) {
     println!("|---|---|---|---|---|---|---|");
     let mut raw = Histogram::<u64>::new_with_bounds(1, 10_000_000_000, 3).unwrap();
     let mut mock = raw.clone();
-    for block in 0..2 {
-        let p = prefix(&format!("raw{block}"));
-        let child = Kill(
+    let mut drained = raw.clone();
+    let with_drain = env_u64("ORBITRIG_BENCH_ECHO_DRAIN", 0) != 0;
+    let echo_child = |p: &str, drain: bool| {
+        Kill(
             Command::new(std::env::current_exe().unwrap())
-                .env("ORBITRIG_BENCH_ECHO", &p)
+                .env("ORBITRIG_BENCH_ECHO", p)
+                .env("ORBITRIG_BENCH_ECHO_MODE", if drain { "drain" } else { "" })
                 .stdout(Stdio::null())
                 .spawn()
                 .unwrap(),
-        );
+        )
+    };
+    for block in 0..2 {
+        let p = prefix(&format!("raw{block}"));
+        let child = echo_child(&p, false);
         raw.add(round_trips(&p, n)).unwrap();
         drop(child);
+        if with_drain {
+            let p = prefix(&format!("drain{block}"));
+            let child = echo_child(&p, true);
+            drained.add(round_trips(&p, n)).unwrap();
+            drop(child);
+        }
         let p = prefix(&format!("mock{block}"));
         let child = bridge_cmd(
             &p,
@@ -166,6 +193,9 @@ fn bench_round_trip(n: u64) {
         drop(child);
     }
     row("raw iceoryx2 echo (same payloads)", &raw, "");
+    if with_drain {
+        row("raw echo answering after draining the queue", &drained, "");
+    }
     let ratio = |q: f64| mock.value_at_quantile(q) as f64 / raw.value_at_quantile(q) as f64;
     row(
         "orbitrig-bridge-mock (dynamics, F/T, limit count)",
@@ -179,8 +209,19 @@ fn bench_round_trip(n: u64) {
     );
 }
 
+/// The loops' mock: the servo's bridge, or the bare loop's idle peer.
+fn loop_mock(prefix: &str, rate_hz: f64) -> Kill {
+    let extra = std::env::var("ORBITRIG_BENCH_LOOP_MOCK_ARGS").unwrap_or_default();
+    let rate = rate_hz.to_string();
+    let mut args = vec!["--rate-hz", &rate];
+    args.extend(extra.split_whitespace());
+    bridge_cmd(prefix, &args)
+}
+
 fn bare_loop(rate_hz: f64, secs: u64) -> (Histogram<u64>, u64) {
     let cfg = load_daemon_config(std::path::Path::new("config/orbitrig.toml")).unwrap();
+    let _peer = (env_u64("ORBITRIG_BENCH_BARE_PEER", 0) != 0)
+        .then(|| loop_mock(&prefix(&format!("bare{}", rate_hz as u64)), rate_hz));
     std::thread::spawn(move || {
         let _ = setup_current_thread(&cfg.rt);
         let period = (1e9 / rate_hz) as u64;
@@ -212,7 +253,7 @@ fn daemon_loop(rate_hz: f64, secs: u64) -> (Histogram<u64>, u64, u64) {
     config.service_prefix = prefix(&format!("loop{}", rate_hz as u64));
     let robot = load_robot(&config.robot_file).unwrap();
     let plan = ScenarioPlanSource.load("config/scenarios/example1.toml").unwrap();
-    let _bridge = bridge_cmd(&config.service_prefix, &["--rate-hz", &rate_hz.to_string()]);
+    let _bridge = loop_mock(&config.service_prefix, rate_hz);
     let shutdown = Arc::new(AtomicBool::new(false));
     let s = shutdown.clone();
     std::thread::spawn(move || {
@@ -234,7 +275,7 @@ fn daemon_loop(rate_hz: f64, secs: u64) -> (Histogram<u64>, u64, u64) {
 
 fn main() {
     if let Ok(p) = std::env::var("ORBITRIG_BENCH_ECHO") {
-        echo(&p);
+        echo(&p, std::env::var("ORBITRIG_BENCH_ECHO_MODE").is_ok_and(|m| m == "drain"));
         return;
     }
     // `cargo bench` passes `--bench`; nothing else is accepted.
@@ -242,7 +283,9 @@ fn main() {
     let n = env_u64("ORBITRIG_BENCH_ROUNDTRIPS", 20_000);
     println!("# orbitrig runtime latency ({} s per loop)", secs);
     bench_round_trip(n);
-    for rate in [1000.0, 4000.0].into_iter().filter(|_| secs > 0) {
+    let rates = std::env::var("ORBITRIG_BENCH_RATES").unwrap_or_else(|_| "1000,4000".into());
+    let rates: Vec<f64> = rates.split(',').filter_map(|r| r.trim().parse().ok()).collect();
+    for rate in rates.into_iter().filter(|_| secs > 0) {
         println!(
             "\n## Servo loop at {rate} Hz for {secs} s (replaying Example 1, mock bridge in another process)\n"
         );
