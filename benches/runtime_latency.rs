@@ -146,12 +146,12 @@ fn bridge_cmd(prefix: &str, extra: &[&str]) -> Kill {
             std::env::var_os("ORBITRIG_BENCH_MOCK")
                 .unwrap_or_else(|| env!("CARGO_BIN_EXE_orbitrig-bridge-mock").into()),
         )
-            .args(["--prefix", prefix])
-            .args(extra)
-            .stdout(Stdio::null())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .unwrap(),
+        .args(["--prefix", prefix])
+        .args(extra)
+        .stdout(Stdio::null())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .unwrap(),
     )
 }
 
@@ -202,11 +202,7 @@ fn bench_round_trip(n: u64) {
         &mock,
         &format!("p50 ratio {:.2}x (goal <= 1.5x), p99 ratio {:.2}x", ratio(0.5), ratio(0.99)),
     );
-    println!(
-        "\np50 in ns: raw {}, mock {}",
-        raw.value_at_quantile(0.5),
-        mock.value_at_quantile(0.5)
-    );
+    println!("\np50 in ns: raw {}, mock {}", raw.value_at_quantile(0.5), mock.value_at_quantile(0.5));
 }
 
 /// The loops' mock: the servo's bridge, or the bare loop's idle peer.

@@ -422,6 +422,19 @@ mod tests {
         assert_eq!(back, vec![a, a]);
     }
 
+    /// Drawing a state's six values ahead keeps the per-seed sequence: `gauss6` yields the
+    /// same numbers, in the same order, as six `gauss` calls did when the state was due.
+    #[test]
+    fn noise_drawn_ahead_is_the_same_sequence() {
+        let (mut ahead, mut due) = (Noise(7), Noise(7));
+        for _ in 0..1000 {
+            let six = ahead.gauss6();
+            for v in six {
+                assert_eq!(v.to_bits(), due.gauss().to_bits());
+            }
+        }
+    }
+
     /// The noise is standard normal: mean ≈ 0, variance ≈ 1, within 5 standard errors.
     #[test]
     fn noise_is_standard_normal() {

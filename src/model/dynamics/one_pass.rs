@@ -25,7 +25,12 @@ impl Dynamics {
     /// (q, q̇, q̈) from a single forward/backward recursion: equal to
     /// [`Dynamics::inverse_dynamics`] and [`Dynamics::wrench_from_joints`] up to rounding.
     /// Units: rad, rad/s, rad/s² in; N m, N out.
-    pub fn torques_and_wrench(&self, q: &JointVector, qd: &JointVector, qdd: &JointVector) -> TorquesAndWrench {
+    pub fn torques_and_wrench(
+        &self,
+        q: &JointVector,
+        qd: &JointVector,
+        qdd: &JointVector,
+    ) -> TorquesAndWrench {
         let (kin, sc) = self.forward(q, qd, qdd, self.base_acc_m_s2);
         let rigid_nm = self.backward(&kin, &sc);
         let friction_nm = self.friction_torques(qd);
@@ -33,7 +38,8 @@ impl Dynamics {
         let r_c = self.payload.com_m;
         // Gravity trick: this is a_c − g of the SITS centroid, flange axes.
         let acc_c_minus_g = k.acc + k.alpha.cross(&r_c) + k.omega.cross(&k.omega.cross(&r_c));
-        let wrench = sensor_wrench_flange(&self.payload, &self.ft_sensor, &k.omega, &k.alpha, &-acc_c_minus_g);
+        let wrench =
+            sensor_wrench_flange(&self.payload, &self.ft_sensor, &k.omega, &k.alpha, &-acc_c_minus_g);
         TorquesAndWrench {
             torques: JointTorques { rigid_nm, friction_nm, total_nm: rigid_nm + friction_nm },
             wrench,

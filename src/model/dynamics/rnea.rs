@@ -200,7 +200,11 @@ impl Dynamics {
     /// Backward recursion (inward) over a forward pass started with the gravity trick:
     /// the rigid-body joint torques (N m).
     #[inline(always)]
-    pub(super) fn backward(&self, kin: &[LinkKinematics; N_JOINTS], sc: &[(f64, f64); N_JOINTS]) -> JointVector {
+    pub(super) fn backward(
+        &self,
+        kin: &[LinkKinematics; N_JOINTS],
+        sc: &[(f64, f64); N_JOINTS],
+    ) -> JointVector {
         // Each link's inertial force F = m a_c and moment N = I α + ω × I ω about its
         // centre of mass, frame i.
         let mut big_f = [Vector3::zeros(); N_JOINTS];
