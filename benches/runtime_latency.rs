@@ -76,7 +76,9 @@ fn prefix(tag: &str) -> String {
 }
 
 /// `n` round trips through whatever answers on `prefix`; histogram of the round trip (ns).
-fn round_trips(prefix: &str, n: u64) -> Histogram<u64> {
+/// Round trips against the peer under `prefix`; a peer with a lag of `lag` cycles answers
+/// setpoint k with the state of setpoint k - lag.
+fn round_trips(prefix: &str, n: u64, lag: u64) -> Histogram<u64> {
     let names = ServiceNames::new(prefix).unwrap();
     let (node, _) = orbitrig_ipc::ports::node(&format!("bench-ping-{}", std::process::id())).unwrap();
     let ports = DaemonPorts::open(&node, &names).unwrap();
@@ -91,7 +93,7 @@ fn round_trips(prefix: &str, n: u64) -> Histogram<u64> {
         ports.setpoint.send_copy(sp).unwrap();
         loop {
             while let Some(s) = ports.state.receive().unwrap() {
-                if s.last_setpoint_sequence == seq {
+                if s.last_setpoint_sequence + lag == seq {
                     return Some(monotonic_ns() - t0);
                 }
             }
@@ -161,6 +163,7 @@ fn bench_round_trip(n: u64) {
     println!("|---|---|---|---|---|---|---|");
     let mut raw = Histogram::<u64>::new_with_bounds(1, 10_000_000_000, 3).unwrap();
     let mut mock = raw.clone();
+    let mut mock_lag1 = raw.clone();
     let mut drained = raw.clone();
     let with_drain = env_u64("ORBITRIG_BENCH_ECHO_DRAIN", 0) != 0;
     let echo_child = |p: &str, drain: bool| {
@@ -176,21 +179,24 @@ fn bench_round_trip(n: u64) {
     for block in 0..2 {
         let p = prefix(&format!("raw{block}"));
         let child = echo_child(&p, false);
-        raw.add(round_trips(&p, n)).unwrap();
+        raw.add(round_trips(&p, n, 0)).unwrap();
         drop(child);
         if with_drain {
             let p = prefix(&format!("drain{block}"));
             let child = echo_child(&p, true);
-            drained.add(round_trips(&p, n)).unwrap();
+            drained.add(round_trips(&p, n, 0)).unwrap();
             drop(child);
         }
-        let p = prefix(&format!("mock{block}"));
-        let child = bridge_cmd(
-            &p,
-            &["--spin", "--lag-cycles", "0", "--fifo-priority", "0", "--stale-cycles", "100000000"],
-        );
-        mock.add(round_trips(&p, n)).unwrap();
-        drop(child);
+        for (lag, hist) in [(0, &mut mock), (1, &mut mock_lag1)] {
+            let p = prefix(&format!("mock{block}lag{lag}"));
+            let lag_arg = lag.to_string();
+            let child = bridge_cmd(
+                &p,
+                &["--spin", "--lag-cycles", &lag_arg, "--fifo-priority", "0", "--stale-cycles", "100000000"],
+            );
+            hist.add(round_trips(&p, n, lag)).unwrap();
+            drop(child);
+        }
     }
     row("raw iceoryx2 echo (same payloads)", &raw, "");
     if with_drain {
@@ -202,7 +208,18 @@ fn bench_round_trip(n: u64) {
         &mock,
         &format!("p50 ratio {:.2}x (goal <= 1.5x), p99 ratio {:.2}x", ratio(0.5), ratio(0.99)),
     );
-    println!("\np50 in ns: raw {}, mock {}", raw.value_at_quantile(0.5), mock.value_at_quantile(0.5));
+    let ratio1 = |q: f64| mock_lag1.value_at_quantile(q) as f64 / raw.value_at_quantile(q) as f64;
+    row(
+        "orbitrig-bridge-mock, lag 1 (answers with the previous setpoint's state, computed ahead)",
+        &mock_lag1,
+        &format!("p50 ratio {:.2}x, p99 ratio {:.2}x", ratio1(0.5), ratio1(0.99)),
+    );
+    println!(
+        "\np50 in ns: raw {}, mock {}, mock lag 1 {}",
+        raw.value_at_quantile(0.5),
+        mock.value_at_quantile(0.5),
+        mock_lag1.value_at_quantile(0.5)
+    );
 }
 
 /// The loops' mock: the servo's bridge, or the bare loop's idle peer.

@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use super::limits::SetpointLimits;
 use super::rt::{monotonic_ns, sleep_until_ns};
-use crate::model::dynamics::Dynamics;
+use crate::model::dynamics::{Dynamics, TorquesAndWrench};
 use crate::model::robot::{JointVector, N_JOINTS, Robot};
 use crate::motion::interpolate::JointSample;
 
@@ -163,6 +163,10 @@ pub fn run(cfg: &MockConfig, shutdown: &AtomicBool) -> Result<MockReport, MockEr
     let mut noise = Noise(cfg.seed.max(1));
     // The noise of the next computed state, drawn ahead (see `Noise::gauss6`).
     let mut next_noise = noise.gauss6();
+    // With a lag of one cycle or more the next measured sample is already in the delay line
+    // when a state has been published: its dynamics are computed then, off the round trip,
+    // and used if that sample is the one measured when the next state is due.
+    let mut ahead: Option<(JointSample<N_JOINTS>, TorquesAndWrench)> = None;
     let mut report = MockReport::default();
     let mut recorded: Vec<Setpoint> = Vec::new();
     // Setpoints received since the last state, moved into `recorded` after publishing, so
@@ -313,8 +317,11 @@ pub fn run(cfg: &MockConfig, shutdown: &AtomicBool) -> Result<MockReport, MockEr
         let computed = !matches!(fault, Some(Fault::Freeze { .. }));
         if computed {
             let (q, qd, qdd) = (jv(&measured.q_rad), jv(&measured.qd_rad_s), jv(&measured.qdd_rad_s2));
-            // τ and the F/T reading from one Newton–Euler pass.
-            let tw = dynamics.torques_and_wrench(&q, &qd, &qdd);
+            // τ and the F/T reading from one Newton–Euler pass (or the one computed ahead).
+            let tw = match ahead.take() {
+                Some((sample, tw)) if sample == measured => tw,
+                _ => dynamics.torques_and_wrench(&q, &qd, &qdd),
+            };
             let (tau, w) = (tw.torques.total_nm, tw.wrench);
             let mut wrench =
                 [w.force_n.x, w.force_n.y, w.force_n.z, w.torque_nm.x, w.torque_nm.y, w.torque_nm.z];
@@ -349,6 +356,14 @@ pub fn run(cfg: &MockConfig, shutdown: &AtomicBool) -> Result<MockReport, MockEr
             }
             // The next state's noise, exactly as if drawn when that state is due.
             next_noise = noise.gauss6();
+            // The sample measured after the next setpoint arrives (lag >= 1).
+            if cfg.lag_cycles >= 1 && line.len() == cfg.lag_cycles + 1 {
+                let sp = line[1];
+                let next = JointSample { q_rad: sp.q_rad, qd_rad_s: sp.qd_rad_s, qdd_rad_s2: sp.qdd_rad_s2 };
+                let tw =
+                    dynamics.torques_and_wrench(&jv(&next.q_rad), &jv(&next.qd_rad_s), &jv(&next.qdd_rad_s2));
+                ahead = Some((next, tw));
+            }
         }
         recorded.append(&mut record_pending);
     }
