@@ -262,6 +262,32 @@ fn to_ground(robot: &Robot, q: &JointVector, w: &Wrench) -> (Vector3<f64>, Vecto
     (sensor.rotation * w.force_n, sensor.rotation * w.torque_nm)
 }
 
+/// The KR60 with the sensor at `mount`, and the same robot with a massless SITS (the payload's
+/// share of the torques is their difference).
+fn with_and_without_sits(mount: nalgebra::IsometryMatrix3<f64>) -> (Robot, Robot) {
+    let mut robot = KR60.clone();
+    robot.ft_sensor = mount;
+    let mut bare = robot.clone();
+    bare.payload.mass_kg = 0.0;
+    bare.payload.inertia_kgm2 = Matrix3::zeros();
+    (robot, bare)
+}
+
+/// The payload's share of the joint torques implied by a sensor reading: −J_sᵀ (f, n) with the
+/// sensor Jacobian J_s by central differences of FK and (f, n) in the ground frame.
+fn payload_share(robot: &Robot, q: &JointVector, wrench: &Wrench) -> JointVector {
+    let (f, n) = to_ground(robot, q, wrench);
+    JointVector::from_fn(|j, _| {
+        let e = unit(j);
+        let sensor = |s: f64| robot.fk(&(q + e * s)) * robot.ft_sensor;
+        let jv = d1(|s| sensor(s).translation.vector, 0.0, 1e-4);
+        let jw =
+            vee(&(d1(|s| *sensor(s).rotation.matrix(), 0.0, 1e-4)
+                * sensor(0.0).rotation.matrix().transpose()));
+        -(jv.dot(&f) + jw.dot(&n))
+    })
+}
+
 fn sensor_pose() -> impl Strategy<Value = nalgebra::IsometryMatrix3<f64>> {
     (prop::array::uniform3(-0.1f64..0.1), prop::array::uniform3(-3.2f64..3.2)).prop_map(|(p, r)| {
         let rot = UnitQuaternion::from_euler_angles(r[0], r[1], r[2]).to_rotation_matrix();
@@ -334,21 +360,12 @@ proptest! {
     /// differences of FK. Ties the RNEA's merged payload to the F/T model.
     #[test]
     fn payload_torques_are_sensor_jacobian_transpose(tr in traj(), t in 0.0f64..5.0, mount in sensor_pose()) {
-        let mut robot = KR60.clone();
-        robot.ft_sensor = mount;
-        let mut bare = robot.clone();
-        bare.payload.mass_kg = 0.0;
-        bare.payload.inertia_kgm2 = Matrix3::zeros();
+        let (robot, bare) = with_and_without_sits(mount);
         let (q, qd, qdd) = (tr.q(t), tr.qd(t), tr.qdd(t));
         let tau = Dynamics::new(&robot).rigid_body_torques(&q, &qd, &qdd) - Dynamics::new(&bare).rigid_body_torques(&q, &qd, &qdd);
-        let (f, n) = to_ground(&robot, &q, &wrench_from_joints(&robot, &q, &qd, &qdd));
+        let expected = payload_share(&robot, &q, &wrench_from_joints(&robot, &q, &qd, &qdd));
         for j in 0..N_JOINTS {
-            let e = unit(j);
-            let sensor = |s: f64| robot.fk(&(q + e * s)) * robot.ft_sensor;
-            let jv = d1(|s| sensor(s).translation.vector, 0.0, 1e-4);
-            let jw = vee(&(d1(|s| *sensor(s).rotation.matrix(), 0.0, 1e-4) * sensor(0.0).rotation.matrix().transpose()));
-            let expected = -(jv.dot(&f) + jw.dot(&n));
-            prop_assert!(close(tau[j], expected, 1e-6, 1e-8), "joint {}: {} vs {}", j + 1, tau[j], expected);
+            prop_assert!(close(tau[j], expected[j], 1e-6, 1e-8), "joint {}: {} vs {}", j + 1, tau[j], expected[j]);
         }
     }
 }
@@ -387,11 +404,7 @@ proptest! {
     /// is the reading from the same call mapped through the sensor Jacobian, −J_sᵀ (f, n).
     #[test]
     fn one_pass_balances_energy_and_payload_wrench(tr in traj(), t in 0.0f64..5.0, mount in sensor_pose()) {
-        let mut robot = KR60.clone();
-        robot.ft_sensor = mount;
-        let mut bare = robot.clone();
-        bare.payload.mass_kg = 0.0;
-        bare.payload.inertia_kgm2 = Matrix3::zeros();
+        let (robot, bare) = with_and_without_sits(mount);
         let (q, qd, qdd) = (tr.q(t), tr.qd(t), tr.qdd(t));
         let one = Dynamics::new(&robot).torques_and_wrench(&q, &qd, &qdd);
         let dissipation: f64 = (0..N_JOINTS).map(|i| robot.viscous_friction_nms_rad[i] * qd[i] * qd[i]).sum();
@@ -400,14 +413,9 @@ proptest! {
         let residual = one.torques.total_nm.dot(&qd) - de_dt - dissipation;
         prop_assert!(residual.abs() <= 1e-6 + 1e-8 * scale, "residual {residual} W, scale {scale} W");
         let payload_tau = one.torques.rigid_nm - Dynamics::new(&bare).torques_and_wrench(&q, &qd, &qdd).torques.rigid_nm;
-        let (f, n) = to_ground(&robot, &q, &one.wrench);
+        let expected = payload_share(&robot, &q, &one.wrench);
         for j in 0..N_JOINTS {
-            let e = unit(j);
-            let sensor = |s: f64| robot.fk(&(q + e * s)) * robot.ft_sensor;
-            let jv = d1(|s| sensor(s).translation.vector, 0.0, 1e-4);
-            let jw = vee(&(d1(|s| *sensor(s).rotation.matrix(), 0.0, 1e-4) * sensor(0.0).rotation.matrix().transpose()));
-            let expected = -(jv.dot(&f) + jw.dot(&n));
-            prop_assert!(close(payload_tau[j], expected, 1e-6, 1e-8), "joint {}: {} vs {}", j + 1, payload_tau[j], expected);
+            prop_assert!(close(payload_tau[j], expected[j], 1e-6, 1e-8), "joint {}: {} vs {}", j + 1, payload_tau[j], expected[j]);
         }
     }
 }

@@ -4,6 +4,9 @@
 mod common;
 
 use common::check;
+use orbitrig::motion::otg::position::{DofLimits, step1, valid};
+use orbitrig::motion::otg::profile::State;
+use orbitrig::motion::otg::step2::fixed_duration;
 use orbitrig::motion::otg::{InputParameter, Interface, OtgError, calculate};
 
 fn one(p0: f64, v0: f64, a0: f64, pf: f64, vf: f64, af: f64) -> InputParameter<1> {
@@ -188,6 +191,20 @@ fn small_jerk_with_a_near_zero_second_peak_finds_a_profile() {
     }
 }
 
+/// A DOF with a single step-1 profile (so no blocked interval): step 2 must give a valid
+/// profile of exactly every duration on a grid from t_min to 3 t_min.
+fn every_duration_is_reached(start: State, target: State, lim: &DofLimits) {
+    let s1 = step1(start, target, lim);
+    assert_eq!(s1.len, 1, "one step-1 profile: no blocked interval");
+    let t_min = s1.fastest().expect("profile").duration_s();
+    for k in 0..=400 {
+        let t = t_min * (1.0 + 2.0 * k as f64 / 400.0);
+        let p = fixed_duration(start, target, lim, t).unwrap_or_else(|| panic!("no profile of {t} s"));
+        assert!((p.duration_s() - t).abs() <= 1e-9 * t, "{} vs {t}", p.duration_s());
+        assert!(valid(&p, target, lim), "T = {t}");
+    }
+}
+
 /// Step 2's UDUD family without holds takes its middle peak from the final velocity (linear in
 /// it). It used to take it from a remainder with no y term, so every duration this DOF can only
 /// reach by a UDUD profile (here 4.316 s .. 4.844 s, between two cruise branches) was missed and
@@ -196,21 +213,10 @@ fn small_jerk_with_a_near_zero_second_peak_finds_a_profile() {
 /// so no duration above t_min is blocked. Every duration on a grid up to 3 t_min must be met.
 #[test]
 fn step2_reaches_every_duration_of_a_dof_without_blocked_intervals() {
-    use orbitrig::motion::otg::position::{DofLimits, step1, valid};
-    use orbitrig::motion::otg::profile::State;
-    use orbitrig::motion::otg::step2::fixed_duration;
     let lim = DofLimits { v_max: 2.202591482820381, a_max: 3.678142640926648, j_max: 1.7340924117772105 };
     let start = State::new(0.41314622555969027, 0.9832650838587473, 0.9385817413601614);
     let target = State::new(-0.7121163449848491, -1.59631919353356, 1.1258699110547217);
-    let s1 = step1(start, target, &lim);
-    assert_eq!(s1.len, 1, "one step-1 profile: no blocked interval");
-    let t_min = s1.fastest().expect("profile").duration_s();
-    for k in 0..=400 {
-        let t = t_min * (1.0 + 2.0 * k as f64 / 400.0);
-        let p = fixed_duration(start, target, &lim, t).unwrap_or_else(|| panic!("no profile of {t} s"));
-        assert!((p.duration_s() - t).abs() <= 1e-9 * t, "{} vs {t}", p.duration_s());
-        assert!(valid(&p, target, &lim), "T = {t}");
-    }
+    every_duration_is_reached(start, target, &lim);
 }
 
 /// Durations only reachable with a zero-jerk phase at an intermediate acceleration (+j, hold at
@@ -219,19 +225,8 @@ fn step2_reaches_every_duration_of_a_dof_without_blocked_intervals() {
 /// `step2_hold` does. Step 1 finds a single profile, so none of these durations is blocked.
 #[test]
 fn step2_reaches_durations_that_need_a_hold_at_a_free_acceleration() {
-    use orbitrig::motion::otg::position::{DofLimits, step1, valid};
-    use orbitrig::motion::otg::profile::State;
-    use orbitrig::motion::otg::step2::fixed_duration;
     let lim = DofLimits { v_max: 2.5238570378312906, a_max: 2.0751718183857766, j_max: 7.382669755310361 };
     let start = State::new(-1.4636575790934145, -2.0842701427240593, 0.2762719922768868);
     let target = State::new(-0.5341185948026528, 2.3994392623063883, -0.8303666006190655);
-    let s1 = step1(start, target, &lim);
-    assert_eq!(s1.len, 1, "one step-1 profile: no blocked interval");
-    let t_min = s1.fastest().expect("profile").duration_s();
-    for k in 0..=400 {
-        let t = t_min * (1.0 + 2.0 * k as f64 / 400.0);
-        let p = fixed_duration(start, target, &lim, t).unwrap_or_else(|| panic!("no profile of {t} s"));
-        assert!((p.duration_s() - t).abs() <= 1e-9 * t, "{} vs {t}", p.duration_s());
-        assert!(valid(&p, target, &lim), "T = {t}");
-    }
+    every_duration_is_reached(start, target, &lim);
 }

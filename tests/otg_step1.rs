@@ -5,25 +5,13 @@
 //! where the exhaustive enumeration reports the same profile twice. Random and extreme limits;
 //! `OTG_CASES=4000000 cargo test --release --test otg_step1` for the large run.
 
+#[path = "otg_support/mod.rs"]
+mod common;
+
+use common::Rng;
 use orbitrig::motion::otg::position::{DofLimits, Step1, step1_exhaustive, step1_into};
 use orbitrig::motion::otg::profile::State;
 use orbitrig::motion::otg::roots::roots_in;
-
-struct Rng(u64);
-impl Rng {
-    fn f(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn r(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.f()
-    }
-    fn log(&mut self, lo: f64, hi: f64) -> f64 {
-        self.r(lo.ln(), hi.ln()).exp()
-    }
-}
 
 #[test]
 fn pruned_step1_finds_every_profile_of_the_exhaustive_one() {
@@ -34,21 +22,21 @@ fn pruned_step1_finds_every_profile_of_the_exhaustive_one() {
     for k in 0..n {
         let extreme = k % 2 == 1;
         let (vm, am, jm) = if extreme {
-            (rng.log(1e-3, 1e3), rng.log(1e-3, 1e3), rng.log(1e-3, 1e4))
+            (rng.log_range(1e-3, 1e3), rng.log_range(1e-3, 1e3), rng.log_range(1e-3, 1e4))
         } else {
-            (rng.r(0.5, 3.0), rng.r(1.0, 5.0), rng.r(2.0, 20.0))
+            (rng.range(0.5, 3.0), rng.range(1.0, 5.0), rng.range(2.0, 20.0))
         };
         // States inside the limits, a fifth of the velocities and accelerations exactly zero.
         let cap = am.min((2.0 * jm * vm).sqrt() * 0.999);
         let state = |rng: &mut Rng| {
-            let a = if rng.f() < 0.2 { 0.0 } else { rng.r(-cap, cap) };
+            let a = if rng.next_f64() < 0.2 { 0.0 } else { rng.range(-cap, cap) };
             let lim = vm - a * a / (2.0 * jm);
-            let v = if rng.f() < 0.2 { 0.0 } else { rng.r(-lim, lim) };
+            let v = if rng.next_f64() < 0.2 { 0.0 } else { rng.range(-lim, lim) };
             (v, a)
         };
         let ((v0, a0), (vf, af)) = (state(&mut rng), state(&mut rng));
-        let scale = if extreme { rng.log(1e-3, 1e3) } else { 2.0 };
-        let (p0, pf) = (rng.r(-scale, scale), rng.r(-scale, scale));
+        let scale = if extreme { rng.log_range(1e-3, 1e3) } else { 2.0 };
+        let (p0, pf) = (rng.range(-scale, scale), rng.range(-scale, scale));
         let lim = DofLimits { v_max: vm, a_max: am, j_max: jm };
         let (start, target) = (State::new(p0, v0, a0), State::new(pf, vf, af));
         step1_into(start, target, &lim, roots_in, &mut pruned);

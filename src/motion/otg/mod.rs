@@ -8,6 +8,7 @@
 //! intervals, `step2` the profile of a prescribed duration, and `trajectory` synchronises all
 //! DOFs to the earliest duration none blocks. `generator` is the allocation-free per-cycle API.
 
+pub mod bracket;
 pub mod brake;
 pub mod durations;
 pub mod error;

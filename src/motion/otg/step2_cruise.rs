@@ -9,6 +9,7 @@
 //! profile, not all of them; when no sign change is found the complete polynomial search of
 //! `step2` decides, so this path can only make step 2 faster, never miss a profile it found.
 
+use super::bracket::illinois;
 use super::position::{DofLimits, Phases, build_refined};
 use super::profile::{Profile, State};
 
@@ -133,7 +134,8 @@ pub fn by_cruise_velocity(
         let (gb, cb) = h.g(ub, t_s, dp);
         // A root with a cruise needs the cruise time non-negative at one end at least.
         if (ga <= 0.0) != (gb <= 0.0) && (ca >= 0.0 || cb >= 0.0) {
-            let u = illinois(&h, t_s, dp, ua, ub, ga, gb);
+            let tol = 1e-12 * (dp.abs() + (ua.abs() + ub.abs()) * t_s);
+            let u = illinois(|u| h.g(u, t_s, dp).0, ua, ub, ga, gb, tol);
             if let Some(p) = build_refined(start, target, lim, u, 0.0, false, false, lim.v_max, &make)
                 && ok(p)
             {
@@ -143,38 +145,4 @@ pub fn by_cruise_velocity(
         (ua, ga, ca) = (ub, gb, cb);
     }
     None
-}
-
-/// Regula falsi with the Illinois modification on a bracket [a, b] of g.
-fn illinois(h: &Halves, t_s: f64, dp: f64, mut a: f64, mut b: f64, mut ga: f64, mut gb: f64) -> f64 {
-    let tol = 1e-12 * (dp.abs() + (a.abs() + b.abs()) * t_s);
-    let mut side = 0;
-    let mut x = a;
-    for _ in 0..60 {
-        x = (a * gb - b * ga) / (gb - ga);
-        if !x.is_finite() || x <= a.min(b) || x >= a.max(b) {
-            x = 0.5 * (a + b);
-        }
-        let (gx, _) = h.g(x, t_s, dp);
-        // Close enough for the Newton polish of the candidate that follows.
-        if gx.abs() <= tol || (b - a).abs() <= 4.0 * f64::EPSILON * (a.abs() + b.abs()) {
-            break;
-        }
-        if (gx <= 0.0) == (gb <= 0.0) {
-            b = x;
-            gb = gx;
-            if side == -1 {
-                ga *= 0.5;
-            }
-            side = -1;
-        } else {
-            a = x;
-            ga = gx;
-            if side == 1 {
-                gb *= 0.5;
-            }
-            side = 1;
-        }
-    }
-    x
 }

@@ -11,6 +11,7 @@
 //! system), so the final position error is a function g(a1), bracketed on samples and solved by
 //! regula falsi; the candidate is then built and checked like every other.
 
+use super::bracket::illinois;
 use super::position::{DofLimits, Phases, build_refined};
 use super::profile::{Profile, State};
 
@@ -92,7 +93,8 @@ pub fn with_free_holds(start: State, target: State, lim: &DofLimits, t_s: f64) -
                 let gb = gb - dp;
                 if ga.is_finite() && gb.is_finite() && (ga <= 0.0) != (gb <= 0.0) && (ha >= 0.0 || hb >= 0.0)
                 {
-                    let x = illinois(&h, dp, xa, xb, ga, gb);
+                    let tol = 1e-13 * (dp.abs() + start.v.abs() * t_s + 1e-300);
+                    let x = illinois(|a1| h.g(a1).0 - dp, xa, xb, ga, gb, tol);
                     if let Some(p) = build_refined(start, target, lim, x, 0.0, false, false, lim.a_max, &make)
                         && ok(&p)
                     {
@@ -104,35 +106,4 @@ pub fn with_free_holds(start: State, target: State, lim: &DofLimits, t_s: f64) -
         }
     }
     None
-}
-
-/// Regula falsi with the Illinois modification on a bracket [a, b] of g - dp.
-fn illinois(h: &Holds, dp: f64, mut a: f64, mut b: f64, mut ga: f64, mut gb: f64) -> f64 {
-    let tol = 1e-13 * (dp.abs() + h.start.v.abs() * h.t_s + 1e-300);
-    let mut side = 0;
-    let mut x = a;
-    for _ in 0..80 {
-        x = (a * gb - b * ga) / (gb - ga);
-        if !x.is_finite() || x <= a.min(b) || x >= a.max(b) {
-            x = 0.5 * (a + b);
-        }
-        let gx = h.g(x).0 - dp;
-        if gx.abs() <= tol || (b - a).abs() <= 4.0 * f64::EPSILON * (a.abs() + b.abs()) {
-            break;
-        }
-        if (gx <= 0.0) == (gb <= 0.0) {
-            (b, gb) = (x, gx);
-            if side == -1 {
-                ga *= 0.5;
-            }
-            side = -1;
-        } else {
-            (a, ga) = (x, gx);
-            if side == 1 {
-                gb *= 0.5;
-            }
-            side = 1;
-        }
-    }
-    x
 }
