@@ -195,7 +195,7 @@ fn small_jerk_with_a_near_zero_second_peak_finds_a_profile() {
 /// profile of exactly every duration on a grid from t_min to 3 t_min.
 fn every_duration_is_reached(start: State, target: State, lim: &DofLimits) {
     let s1 = step1(start, target, lim);
-    assert_eq!(s1.len, 1, "one step-1 profile: no blocked interval");
+    assert_eq!(s1.len(), 1, "one step-1 profile: no blocked interval");
     let t_min = s1.fastest().expect("profile").duration_s();
     for k in 0..=400 {
         let t = t_min * (1.0 + 2.0 * k as f64 / 400.0);

@@ -41,7 +41,7 @@ fn pruned_step1_finds_every_profile_of_the_exhaustive_one() {
         let (start, target) = (State::new(p0, v0, a0), State::new(pf, vf, af));
         step1_into(start, target, &lim, roots_in, &mut pruned);
         step1_exhaustive(start, target, &lim, &mut full);
-        several += usize::from(full.len > 1);
+        several += usize::from(full.len() > 1);
         let near = |d: f64, set: &Step1| set.durations().any(|x| (x - d).abs() <= 1e-5 * (1.0 + d));
         for d in full.durations() {
             assert!(

@@ -218,9 +218,10 @@ pub fn peak_range(dir: f64, from: f64, a_max: f64) -> (f64, f64) {
 /// durations (looked up many times during synchronisation).
 #[derive(Debug, Clone, Copy)]
 pub struct Step1 {
-    pub profiles: [Profile; Self::CAP],
+    // Private, so the durations always match the profiles.
+    profiles: [Profile; Self::CAP],
     durations_s: [f64; Self::CAP],
-    pub len: usize,
+    len: usize,
 }
 
 impl Step1 {
@@ -262,6 +263,15 @@ impl Step1 {
 
     pub fn fastest(&self) -> Option<&Profile> {
         self.profiles[..self.len].first()
+    }
+
+    /// Number of valid profiles.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
     }
 
     /// Duration of the fastest profile (0 when there is none).

@@ -198,8 +198,10 @@ impl DofPlan {
         self.offset_s
     }
 
+    /// The time-optimal main profile. `plan_dof` rejects a DOF without one, so the braking
+    /// profile stands in only to avoid a panic path.
     fn fastest(&self) -> &Profile {
-        &self.step1.profiles[0]
+        self.step1.fastest().unwrap_or(&self.brake)
     }
 
     fn total_min(&self) -> f64 {
@@ -262,10 +264,10 @@ fn plan_dof<const N: usize>(
         Interface::Position => {
             position::step1_into(start, target, &lim, roots_in, &mut plan.step1);
             // None, or an even count (a profile missed or duplicated): retry by isolation.
-            if plan.step1.len.is_multiple_of(2) {
+            if plan.step1.len().is_multiple_of(2) {
                 let mut again = Step1::EMPTY;
                 position::step1_into(start, target, &lim, roots_in_isolated, &mut again);
-                if again.len % 2 == 1 || plan.step1.len == 0 {
+                if again.len() % 2 == 1 || plan.step1.is_empty() {
                     plan.step1 = again;
                 }
             }
@@ -277,7 +279,7 @@ fn plan_dof<const N: usize>(
             plan.vel_set = Some(velocity::duration_set(start, target, &lim, fastest.duration_s()));
         }
     }
-    if plan.step1.len == 0 {
+    if plan.step1.is_empty() {
         return Err(OtgError::NoProfile { dof });
     }
     Ok(())
