@@ -75,9 +75,8 @@ fn prefix(tag: &str) -> String {
     format!("orbitrig-bench-{}-{tag}/", std::process::id())
 }
 
-/// `n` round trips through whatever answers on `prefix`; histogram of the round trip (ns).
-/// Round trips against the peer under `prefix`; a peer with a lag of `lag` cycles answers
-/// setpoint k with the state of setpoint k - lag.
+/// `n` round trips through whatever answers on `prefix`; histogram of the round trip (ns). A
+/// peer with a lag of `lag` cycles answers setpoint k with the state of setpoint k - lag.
 fn round_trips(prefix: &str, n: u64, lag: u64) -> Histogram<u64> {
     let names = ServiceNames::new(prefix).unwrap();
     let (node, _) = orbitrig_ipc::ports::node(&format!("bench-ping-{}", std::process::id())).unwrap();
