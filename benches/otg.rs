@@ -58,6 +58,23 @@ fn main() {
     let mut c = Criterion::default().configure_from_args();
     let mut calc = Calculator::<6>::new();
     let mut traj = Trajectory::<6>::default();
+    // Compared with Ruckig's on the same pool by benches/reference/ruckig_pool.py.
+    let total_s: f64 = pool
+        .iter()
+        .map(|inp| calc.calculate_into(inp, &mut traj).map_or(f64::NAN, |()| traj.duration_s))
+        .sum();
+    println!("orbitrig: sum of the synchronised durations over the pool {total_s:.9} s");
+    // The figure benches/reference/ruckig_pool.py gives for Ruckig: the best of 20 passes.
+    let best_us = (0..20)
+        .map(|_| {
+            let t0 = Instant::now();
+            for inp in &pool {
+                black_box(calc.calculate_into(black_box(inp), &mut traj).ok());
+            }
+            t0.elapsed().as_secs_f64() * 1e6 / pool.len() as f64
+        })
+        .fold(f64::INFINITY, f64::min);
+    println!("orbitrig: best mean over the pool of 20 passes {best_us:.2} us per calculate");
     let mut k = 0;
     c.bench_function("otg_6dof_state_to_state", |b| {
         b.iter(|| {
