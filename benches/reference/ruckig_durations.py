@@ -26,7 +26,7 @@ for _ in range(N):
     cases.append(c)
 out = subprocess.run(["target/release/orbitrig", "otg", "--batch"], input="\n".join(json.dumps(c) for c in cases) + "\n", capture_output=True, text=True).stdout.splitlines()
 otg = Ruckig(6); traj = Trajectory(6)
-worst = 0; bad = 0; errs = 0; faster = 0; slower = 0; rk_err = 0; ours_ok_when_rk_fails = 0; diffs = []
+worst = 0; bad = 0; errs = 0; faster = 0; slower = 0; rk_err = 0; ours_ok_when_rk_fails = 0; ours_sync_when_rk_fails = 0; diffs = []
 for c, line in zip(cases, out):
     inp = InputParameter(6)
     for k, v in c.items(): setattr(inp, k, v)
@@ -34,10 +34,10 @@ for c, line in zip(cases, out):
     try:
         r = otg.calculate(inp, traj)
     except Exception:
-        rk_err += 1; ours_ok_when_rk_fails += "duration_s" in o; continue
+        rk_err += 1; ours_ok_when_rk_fails += "duration_s" in o; ours_sync_when_rk_fails += bool(o.get("synchronized")); continue
     if "duration_s" not in o or r != Result.Working: errs += 1; continue
     d = (o["duration_s"] - traj.duration) / traj.duration
     worst = max(worst, abs(d)); diffs.append(abs(d))
     if d > 1e-6: slower += 1
     if d < -1e-6: faster += 1
-print(f"{N} cases ({'extreme' if extreme else 'moderate'}): max rel. duration difference {worst:.2e}; orbitrig slower by >1e-6: {slower}, faster: {faster}; errors/mismatch: {errs}; Ruckig errors {rk_err} (orbitrig has a profile in {ours_ok_when_rk_fails}); rel. diff > 1e-9 in {sum(x > 1e-9 for x in diffs)}")
+print(f"{N} cases ({'extreme' if extreme else 'moderate'}): max rel. duration difference {worst:.2e}; orbitrig slower by >1e-6: {slower}, faster: {faster}; errors/mismatch: {errs}; Ruckig errors {rk_err} (orbitrig has a profile in {ours_ok_when_rk_fails}, time-synchronised in {ours_sync_when_rk_fails}); rel. diff > 1e-9 in {sum(x > 1e-9 for x in diffs)}")
