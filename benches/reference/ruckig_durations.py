@@ -27,7 +27,16 @@ for _ in range(N):
 out = subprocess.run(["target/release/orbitrig", "otg", "--batch"], input="\n".join(json.dumps(c) for c in cases) + "\n", capture_output=True, text=True).stdout.splitlines()
 otg = Ruckig(6); traj = Trajectory(6)
 worst = 0; bad = 0; errs = 0; faster = 0; slower = 0; rk_err = 0; ours_ok_when_rk_fails = 0; ours_sync_when_rk_fails = 0; diffs = []
+end_err = 0.0
+unsync = 0
 for c, line in zip(cases, out):
+    o0 = json.loads(line)
+    unsync += o0.get("synchronized") is False
+    # An unsynchronised trajectory's DOFs arrive at their own times (and move on at the target
+    # velocity): only a synchronised one ends at the target state at its duration.
+    if o0.get("synchronized"):
+        end_err = max(end_err, max(abs(a - b) for a, b in zip(o0["final_position"], c["target_position"])),
+                      max(abs(a - b) for a, b in zip(o0["final_velocity"], c["target_velocity"])))
     inp = InputParameter(6)
     for k, v in c.items(): setattr(inp, k, v)
     o = json.loads(line)
@@ -40,4 +49,4 @@ for c, line in zip(cases, out):
     worst = max(worst, abs(d)); diffs.append(abs(d))
     if d > 1e-6: slower += 1
     if d < -1e-6: faster += 1
-print(f"{N} cases ({'extreme' if extreme else 'moderate'}): max rel. duration difference {worst:.2e}; orbitrig slower by >1e-6: {slower}, faster: {faster}; errors/mismatch: {errs}; Ruckig errors {rk_err} (orbitrig has a profile in {ours_ok_when_rk_fails}, time-synchronised in {ours_sync_when_rk_fails}); rel. diff > 1e-9 in {sum(x > 1e-9 for x in diffs)}")
+print(f"{N} cases ({'extreme' if extreme else 'moderate'}): max rel. duration difference {worst:.2e}; orbitrig slower by >1e-6: {slower}, faster: {faster}; errors/mismatch: {errs}; Ruckig errors {rk_err} (orbitrig has a profile in {ours_ok_when_rk_fails}, time-synchronised in {ours_sync_when_rk_fails}); rel. diff > 1e-9 in {sum(x > 1e-9 for x in diffs)}; orbitrig unsynchronised {unsync}, largest final position/velocity error of the synchronised {end_err:.1e}")
