@@ -230,3 +230,26 @@ fn step2_reaches_durations_that_need_a_hold_at_a_free_acceleration() {
     let target = State::new(-0.5341185948026528, 2.3994392623063883, -0.8303666006190655);
     every_duration_is_reached(start, target, &lim);
 }
+
+/// A duration that neither the cruise search nor any polynomial family reaches (asserted), and
+/// one of the free-hold templates of `step2_hold` (found by a random search) does.
+#[test]
+fn step2_hold_templates_reach_what_the_families_miss() {
+    use orbitrig::motion::otg::roots::roots_in;
+    use orbitrig::motion::otg::step2::fixed_duration_with;
+    use orbitrig::motion::otg::step2_cruise::by_cruise_velocity;
+    use orbitrig::motion::otg::step2_hold::with_free_holds;
+    let lim = DofLimits { v_max: 2.9032685086598904, a_max: 4.047250761866043, j_max: 11.555841355941967 };
+    let start = State::new(-0.27294455002730267, 2.264768657935201, 2.611873016918346);
+    let target = State::new(1.5298479894274783, -0.8370524639349353, -1.683084310345813);
+    let t = 1.4476998689781466;
+    assert!(fixed_duration_with(start, target, &lim, t, roots_in).is_none());
+    for (s1, s2) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+        assert!(by_cruise_velocity(start, target, &lim, t, s1, s2).is_none());
+    }
+    let p = with_free_holds(start, target, &lim, t).expect("a free-hold profile");
+    assert!((p.duration_s() - t).abs() <= 1e-9 * t, "{} vs {t}", p.duration_s());
+    assert!(valid(&p, target, &lim));
+    // The same through step 2's entry point.
+    assert!(fixed_duration(start, target, &lim, t).is_some_and(|q| valid(&q, target, &lim)));
+}

@@ -76,8 +76,8 @@ fn six_dof_time_synchronised() {
 // Extreme limits, six DOFs synchronised. Step 2 finds its cruise profiles by the cruise
 // velocity first (`step2_cruise`), which also resolves the long stretched durations (1e4..1e6 s)
 // where the family polynomials missed 1e-8 in f64; with the UDUD fix and the holds at free
-// accelerations (`step2_hold`) 4 of 1 000 000 cases still fall back to unsynchronised
-// profiles (benches/RESULTS-otg.md).
+// accelerations (`step2_hold`) none of 1 000 000 cases falls back to unsynchronised profiles
+// any more (benches/RESULTS-otg.md).
 #[test]
 fn six_dof_extreme_synchronised() {
     run::<6>(4, cases(3_000), true, Interface::Position, Synchronization::Time);

@@ -5,23 +5,35 @@
 //! templates, each with the peak acceleration a1 as the one unknown:
 //!
 //! - `EndHold`: jerk s j to a1, hold h1 at a1, jerk -s j to af, hold h2 at af;
-//! - `StartHold`: hold h0 at a0, jerk s j to a1, hold h1 at a1, jerk -s j to af.
+//! - `StartHold`: hold h0 at a0, jerk s j to a1, hold h1 at a1, jerk -s j to af;
+//! - `PeakHold`: jerk s j to x, jerk -s j to a1, hold h at a1, jerk s j to af;
+//! - `HoldPeak`: jerk s j to a1, hold h at a1, jerk -s j to x, jerk s j to af;
+//! - `PeakHoldOn`: jerk s j to x, jerk -s j to a1, hold h at a1, jerk -s j on to af;
+//! - `HoldOnPeak`: jerk s j to a1, hold h at a1, jerk s j on to x, jerk -s j to af.
 //!
-//! For a given a1 the duration and the final velocity are linear in the two holds (a 2x2
-//! system), so the final position error is a function g(a1), bracketed on samples and solved by
-//! regula falsi; the candidate is then built and checked like every other.
+//! For a given a1 the duration and the final velocity fix the rest: the two holds of the first
+//! two templates are linear in them (a 2x2 system); in the others the hold follows from the
+//! duration and the peak x from the velocity (a quadratic with one root on the side its jerk
+//! phases need). The final position error is then a function g(a1), bracketed on samples and
+//! solved by regula falsi; the candidate is built and checked like every other. The last four
+//! are the shapes Ruckig's step 2 returned for DOFs the first two missed
+//! (`benches/reference/ruckig_durations.py`).
 
 use super::bracket::illinois;
 use super::position::{DofLimits, Phases, build_refined};
 use super::profile::{Profile, State};
 
 /// Samples of g over the admissible peak accelerations.
-const SAMPLES: usize = 16;
+const SAMPLES: usize = 32;
 
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Template {
     EndHold,
     StartHold,
+    PeakHold,
+    HoldPeak,
+    PeakHoldOn,
+    HoldOnPeak,
 }
 
 #[derive(Clone, Copy)]
@@ -35,26 +47,78 @@ struct Holds {
 }
 
 impl Holds {
-    /// Phases for peak acceleration a1 (holds possibly negative: `build` rejects those).
+    /// Phases for the hold acceleration a1 (durations possibly negative: `build` rejects
+    /// those; NaN where the template has no profile for this a1).
     fn phases(&self, a1: f64) -> Phases {
-        let (a0, af, j) = (self.start.a, self.af, self.j);
-        let (t_up, t_down) = ((a1 - a0) / j, (a1 - af) / j);
-        // Velocity gained in the two jerk phases.
-        let dv_jerk = (a1 * a1 - a0 * a0) / (2.0 * j) + (a1 * a1 - af * af) / (2.0 * j);
-        let rest_t = self.t_s - t_up - t_down;
-        let rest_v = self.vf - self.start.v - dv_jerk;
-        // h_other + h1 = rest_t, a_other h_other + a1 h1 = rest_v.
-        let a_other = if self.template == Template::EndHold { af } else { a0 };
-        let det = a1 - a_other;
-        let h1 = (rest_v - a_other * rest_t) / det;
-        let h_other = rest_t - h1;
+        let (a0, af, j, t_s) = (self.start.a, self.af, self.j, self.t_s);
+        let dv = self.vf - self.start.v;
         let mut ph = [(0.0, 0.0); 7];
         match self.template {
-            Template::EndHold => {
-                ph[..4].copy_from_slice(&[(j, t_up), (0.0, h1), (-j, t_down), (0.0, h_other)]);
+            Template::EndHold | Template::StartHold => {
+                let (t_up, t_down) = ((a1 - a0) / j, (a1 - af) / j);
+                // Velocity gained in the two jerk phases.
+                let dv_jerk = (a1 * a1 - a0 * a0) / (2.0 * j) + (a1 * a1 - af * af) / (2.0 * j);
+                let rest_t = t_s - t_up - t_down;
+                let rest_v = dv - dv_jerk;
+                // h_other + h1 = rest_t, a_other h_other + a1 h1 = rest_v.
+                let a_other = if self.template == Template::EndHold { af } else { a0 };
+                let h1 = (rest_v - a_other * rest_t) / (a1 - a_other);
+                let h_other = rest_t - h1;
+                if self.template == Template::EndHold {
+                    ph[..4].copy_from_slice(&[(j, t_up), (0.0, h1), (-j, t_down), (0.0, h_other)]);
+                } else {
+                    ph[..4].copy_from_slice(&[(0.0, h_other), (j, t_up), (0.0, h1), (-j, t_down)]);
+                }
             }
-            Template::StartHold => {
-                ph[..4].copy_from_slice(&[(0.0, h_other), (j, t_up), (0.0, h1), (-j, t_down)]);
+            Template::PeakHold => {
+                // 2x^2 - 4 a1 x + c = 0 from the final velocity, with the hold from T.
+                let c = -a0 * a0 + 2.0 * a1 * a1 + af * af + 2.0 * j * a1 * t_s + 2.0 * a1 * a0
+                    - 2.0 * a1 * af
+                    - 2.0 * j * dv;
+                let x = a1 + j.signum() * (a1 * a1 - 0.5 * c).sqrt();
+                let h = t_s - (2.0 * x - a0 - 2.0 * a1 + af) / j;
+                ph[..4].copy_from_slice(&[
+                    (j, (x - a0) / j),
+                    (-j, (x - a1) / j),
+                    (0.0, h),
+                    (j, (af - a1) / j),
+                ]);
+            }
+            Template::HoldPeak => {
+                // 2x^2 - 4 a1 x - d = 0 from the final velocity, with the hold from T.
+                let d = -2.0 * a1 * a1 - a0 * a0 + af * af + 2.0 * j * a1 * t_s + 2.0 * a1 * a0
+                    - 2.0 * a1 * af
+                    - 2.0 * j * dv;
+                let x = a1 - j.signum() * (a1 * a1 + 0.5 * d).sqrt();
+                let h = t_s - (2.0 * a1 - a0 + af - 2.0 * x) / j;
+                ph[..4].copy_from_slice(&[
+                    (j, (a1 - a0) / j),
+                    (0.0, h),
+                    (-j, (a1 - x) / j),
+                    (j, (af - x) / j),
+                ]);
+            }
+            Template::PeakHoldOn | Template::HoldOnPeak => {
+                // Both: 2x^2 - 4 a1 x + e = 0 from the final velocity, the hold from T.
+                let e =
+                    -a0 * a0 - af * af + 2.0 * j * a1 * t_s + 2.0 * a1 * a0 + 2.0 * a1 * af - 2.0 * j * dv;
+                let x = a1 + j.signum() * (a1 * a1 - 0.5 * e).sqrt();
+                let h = t_s - (2.0 * x - a0 - af) / j;
+                if self.template == Template::PeakHoldOn {
+                    ph[..4].copy_from_slice(&[
+                        (j, (x - a0) / j),
+                        (-j, (x - a1) / j),
+                        (0.0, h),
+                        (-j, (a1 - af) / j),
+                    ]);
+                } else {
+                    ph[..4].copy_from_slice(&[
+                        (j, (a1 - a0) / j),
+                        (0.0, h),
+                        (j, (x - a1) / j),
+                        (-j, (x - af) / j),
+                    ]);
+                }
             }
         }
         (ph, 4)
@@ -73,12 +137,33 @@ impl Holds {
 /// A valid profile of duration `t_s` from one of the two templates, or None.
 pub fn with_free_holds(start: State, target: State, lim: &DofLimits, t_s: f64) -> Option<Profile> {
     let dp = target.p - start.p;
-    for template in [Template::EndHold, Template::StartHold] {
+    let (a0, af, am) = (start.a, target.a, lim.a_max);
+    let templates = [
+        Template::EndHold,
+        Template::StartHold,
+        Template::PeakHold,
+        Template::HoldPeak,
+        Template::PeakHoldOn,
+        Template::HoldOnPeak,
+    ];
+    for template in templates {
         for s in [1.0, -1.0] {
-            let h = Holds { template, j: s * lim.j_max, start, vf: target.v, af: target.a, t_s };
-            // Both jerk phases run forwards: s a1 >= s max(a0, af) (in direction s), |a1| <= a_max.
-            let from = if s > 0.0 { start.a.max(target.a) } else { start.a.min(target.a) };
-            let (lo, hi) = if s > 0.0 { (from, lim.a_max) } else { (-lim.a_max, from) };
+            let h = Holds { template, j: s * lim.j_max, start, vf: target.v, af, t_s };
+            // Where the jerk phases that a1 bounds run forwards, |a1| <= a_max.
+            let (lo, hi) = match (template, s > 0.0) {
+                // s (a1 - a0) >= 0 and s (a1 - af) >= 0.
+                (Template::EndHold | Template::StartHold, true) => (a0.max(af), am),
+                (Template::EndHold | Template::StartHold, false) => (-am, a0.min(af)),
+                // s (af - a1) >= 0.
+                (Template::PeakHold, true) => (-am, af),
+                (Template::PeakHold, false) => (af, am),
+                // s (a1 - a0) >= 0.
+                (Template::HoldPeak | Template::HoldOnPeak, true) => (a0, am),
+                (Template::HoldPeak | Template::HoldOnPeak, false) => (-am, a0),
+                // s (a1 - af) >= 0.
+                (Template::PeakHoldOn, true) => (af, am),
+                (Template::PeakHoldOn, false) => (-am, af),
+            };
             if lo >= hi {
                 continue;
             }
