@@ -1,8 +1,8 @@
 //! Step 2 last resort: profiles of duration T with zero-jerk phases at accelerations that are
 //! not limits. Some durations above a DOF's minimum, outside every blocked interval, are
 //! reachable only this way (an LP over piecewise-constant jerk finds them; no profile with
-//! holds only at ±a_max or a cruise only at a = 0 has them — `benches/RESULTS-otg.md`). Two
-//! templates, each with the peak acceleration a1 as the one unknown:
+//! holds only at ±a_max or a cruise only at a = 0 has them — `benches/RESULTS-otg.md`). Six
+//! templates, each with the hold acceleration a1 as the one unknown (s = ±1 either way):
 //!
 //! - `EndHold`: jerk s j to a1, hold h1 at a1, jerk -s j to af, hold h2 at af;
 //! - `StartHold`: hold h0 at a0, jerk s j to a1, hold h1 at a1, jerk -s j to af;
@@ -23,7 +23,8 @@ use super::bracket::illinois;
 use super::position::{DofLimits, Phases, build_refined};
 use super::profile::{Profile, State};
 
-/// Samples of g over the admissible peak accelerations.
+/// Samples of g over the admissible hold accelerations (32: a still-failing case costs ~28 µs;
+/// 64 found a few more profiles per million cases for ~41 µs).
 const SAMPLES: usize = 32;
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -124,7 +125,7 @@ impl Holds {
         (ph, 4)
     }
 
-    /// Final position relative to the start and the smaller of the two holds.
+    /// Final position relative to the start, and the shortest hold (negative: no profile).
     fn g(&self, a1: f64) -> (f64, f64) {
         let (ph, n) = self.phases(a1);
         let s =
@@ -134,7 +135,7 @@ impl Holds {
     }
 }
 
-/// A valid profile of duration `t_s` from one of the two templates, or None.
+/// A valid profile of duration `t_s` from one of the templates, or None.
 pub fn with_free_holds(start: State, target: State, lim: &DofLimits, t_s: f64) -> Option<Profile> {
     let dp = target.p - start.p;
     let (a0, af, am) = (start.a, target.a, lim.a_max);
