@@ -5,13 +5,11 @@
 mod servo_support;
 
 use servo_support::counting::{self, Counting};
-use servo_support::sine::{SinePlan, sine_plan};
+use servo_support::servo::loaded_servo;
 
 use orbitrig::config::robot::load_robot;
-use orbitrig::runtime::config::{MonitorConfig, Reaction};
-use orbitrig::runtime::limits::SetpointLimits;
 use orbitrig::runtime::record::{CycleClock, CycleRecord, RecordRing};
-use orbitrig::runtime::servo::{Servo, ServoCommand, ServoSettings};
+use orbitrig::runtime::servo::ServoCommand;
 use orbitrig_ipc::{ServoMode, Setpoint, State, state_flags};
 
 #[global_allocator]
@@ -20,26 +18,7 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn capture_and_push_do_not_allocate() {
     let robot = load_robot(std::path::Path::new("config/robots/kr60.toml")).unwrap();
-    let l = robot.limits;
-    let dt = 1e-3;
-    let SinePlan { plan, mid_rad: mid, .. } = sine_plan(&robot, 101);
-    let monitors = MonitorConfig {
-        ft_reaction: Reaction::Warn,
-        ft_cycles: 1,
-        tracking_max_rad: 1.0,
-        tracking_reaction: Reaction::Warn,
-        stale_cycles: 20,
-        stale_reaction: Reaction::Stop,
-    };
-    let settings = ServoSettings {
-        period_s: dt,
-        approach_scale: 0.5,
-        stop_scale: 1.0,
-        limits: SetpointLimits::new(l, 0.01, dt),
-        monitors,
-    };
-    let mut servo = Servo::new(settings).unwrap();
-    servo.command(ServoCommand::Load(Box::new(plan))).unwrap();
+    let (mut servo, mid) = loaded_servo(&robot, 1.0);
     // Small, so the run also pushes into a full ring between drains.
     let ring = RecordRing::new(64);
     let mut st = State::zeroed();

@@ -5,12 +5,10 @@
 mod servo_support;
 
 use servo_support::counting::{self, Counting};
-use servo_support::sine::{SinePlan, sine_plan};
+use servo_support::servo::loaded_servo;
 
 use orbitrig::config::robot::load_robot;
-use orbitrig::runtime::config::{MonitorConfig, Reaction};
-use orbitrig::runtime::limits::SetpointLimits;
-use orbitrig::runtime::servo::{Servo, ServoCommand, ServoSettings};
+use orbitrig::runtime::servo::ServoCommand;
 use orbitrig_ipc::{ServoMode, Setpoint, State, state_flags};
 
 #[global_allocator]
@@ -20,25 +18,7 @@ static GLOBAL: Counting = Counting;
 fn servo_step_does_not_allocate() {
     let robot = load_robot(std::path::Path::new("config/robots/kr60.toml")).unwrap();
     let l = robot.limits;
-    let dt = 1e-3;
-    let SinePlan { plan, mid_rad: mid, .. } = sine_plan(&robot, 101);
-    let monitors = MonitorConfig {
-        ft_reaction: Reaction::Warn,
-        ft_cycles: 1,
-        tracking_max_rad: 1e-9, // trips every cycle: the alarm path must not allocate either
-        tracking_reaction: Reaction::Warn,
-        stale_cycles: 20,
-        stale_reaction: Reaction::Stop,
-    };
-    let settings = ServoSettings {
-        period_s: dt,
-        approach_scale: 0.5,
-        stop_scale: 1.0,
-        limits: SetpointLimits::new(l, 0.01, dt),
-        monitors,
-    };
-    let mut servo = Servo::new(settings).unwrap();
-    servo.command(ServoCommand::Load(Box::new(plan))).unwrap();
+    let (mut servo, mid) = loaded_servo(&robot, 1e-9); // trips every cycle: the alarm path must not allocate either
     let mut st = State::zeroed();
     // Just beyond joint 1's range (a plausible measurement): the first hold setpoint
     // breaks the limit and the servo faults until reset.

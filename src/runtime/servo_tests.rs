@@ -136,10 +136,21 @@ pub(super) fn drive(
     silent_from: Option<usize>,
     run: &mut Run,
 ) {
+    drive_with(servo, bot, cycles, run, |k, st| silent_from.is_none_or(|s| k < s).then_some(st));
+}
+
+/// Steps once per cycle; `f` turns the robot's state into what the servo receives.
+pub(super) fn drive_with(
+    servo: &mut Servo,
+    bot: &mut Robot1,
+    cycles: usize,
+    run: &mut Run,
+    mut f: impl FnMut(usize, State) -> Option<State>,
+) {
     let mut sp = Setpoint::zeroed();
     for k in 0..cycles {
         let now = (run.modes.len() as u64 + 1) * 1_000_000;
-        let st = (silent_from.is_none_or(|s| k < s)).then_some(bot.state);
+        let st = f(k, bot.state);
         if servo.step(now, st.as_ref(), &mut sp) {
             run.sent.push(sp);
             run.plan_t.push(servo.plan_time_s());

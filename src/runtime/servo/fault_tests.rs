@@ -2,39 +2,15 @@
 //! cycles and resume on command with the plan's timing; every kind of bad state is
 //! rejected, counted and changes nothing the servo does; reset leaves fault.
 
-use orbitrig_ipc::{ServoMode, Setpoint, State};
+use orbitrig_ipc::{ServoMode, State};
 
 use super::validate::{POSITION_MARGIN_RAD, Rejection, VELOCITY_FACTOR};
 use super::{CommandError, Servo, ServoCommand, ServoEvent};
 use crate::runtime::config::Reaction;
 use crate::runtime::monitors::Alarm;
 use crate::runtime::servo_tests::{
-    DT, Robot1, Run, check_stream, drive, monitors, q0, robot, settings, sine_plan,
+    DT, Robot1, Run, check_stream, drive, drive_with, monitors, q0, robot, settings, sine_plan,
 };
-
-/// Steps once per cycle; `f` turns the robot's state into what the servo receives.
-fn drive_with(
-    servo: &mut Servo,
-    bot: &mut Robot1,
-    cycles: usize,
-    run: &mut Run,
-    mut f: impl FnMut(usize, State) -> Option<State>,
-) {
-    let mut sp = Setpoint::zeroed();
-    for k in 0..cycles {
-        let now = (run.modes.len() as u64 + 1) * 1_000_000;
-        let st = f(k, bot.state);
-        if servo.step(now, st.as_ref(), &mut sp) {
-            run.sent.push(sp);
-            run.plan_t.push(servo.plan_time_s());
-            bot.apply(&sp);
-        }
-        run.modes.push(servo.mode());
-        while let Some(e) = servo.pop_event() {
-            run.events.push(e);
-        }
-    }
-}
 
 fn servo_with_stale(stale_cycles: u32, ft: Reaction) -> (Servo, Robot1, Run) {
     let robot = robot();
