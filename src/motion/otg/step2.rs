@@ -29,6 +29,11 @@ pub fn fixed_duration(start: State, target: State, lim: &DofLimits, t_s: f64) ->
         .or_else(|| with_free_holds(start, target, lim, t_s))
 }
 
+/// Whether a step-2 candidate takes the prescribed duration `t_s` (to 1e-9 relative).
+pub(super) fn lasts(p: &Profile, t_s: f64) -> bool {
+    (p.duration_s() - t_s).abs() <= 1e-9 * (1.0 + t_s)
+}
+
 /// The halves' jerk directions in order of likelihood: towards the mean velocity dp / T from
 /// the start's and to the target's "velocity once a = 0" (a search order only; every
 /// combination is tried).
@@ -56,17 +61,16 @@ pub fn fixed_duration_with(
     let amax = lim.a_max;
     let (alo, ahi) = (-amax * (1.0 + 1e-9), amax * (1.0 + 1e-9));
     let mut roots = [0.0; MAX_ROOTS];
-    let ok = |p: Profile| (p.duration_s() - t_s).abs() <= 1e-9 * (1.0 + t_s);
     // Every family: phases as a function of its unknown x (the others eliminated), built and,
     // if needed, Newton-polished on x with the duration kept.
     let attempt = |x: f64, make: &dyn Fn(f64, f64) -> Phases| {
-        build_refined(start, target, lim, x, 0.0, false, false, amax, make).filter(|p| ok(*p))
+        build_refined(start, target, lim, x, 0.0, false, false, amax, make).filter(|p| lasts(p, t_s))
     };
     // Families with a free cruise velocity are polished in v_c rather than in a peak
     // acceleration: for long T the position depends on v_c T, and a peak x enters through
     // x^2 T / j, which f64 cannot resolve to 1e-8 when T is ~1e5 s.
     let attempt_vc = |u: f64, make: &dyn Fn(f64, f64) -> Phases| {
-        build_refined(start, target, lim, u, 0.0, false, false, lim.v_max, make).filter(|p| ok(*p))
+        build_refined(start, target, lim, u, 0.0, false, false, lim.v_max, make).filter(|p| lasts(p, t_s))
     };
     let peak = |sign: f64, sq: f64| sign * sq.max(0.0).sqrt();
     let hold_max = (2.0 * lim.v_max / amax).min(t_s) * (1.0 + 1e-9);

@@ -12,6 +12,7 @@
 use super::bracket::illinois;
 use super::position::{DofLimits, Phases, build_refined};
 use super::profile::{Profile, State};
+use super::step2::lasts;
 
 /// Samples of g over the admissible cruise velocities (plus the hold thresholds).
 const SAMPLES: usize = 2;
@@ -127,7 +128,6 @@ pub fn by_cruise_velocity(
     }
     let us = &mut us[..n];
     us.sort_unstable_by(f64::total_cmp);
-    let ok = |p: Profile| (p.duration_s() - t_s).abs() <= 1e-9 * (1.0 + t_s);
     let make = |u: f64, _: f64| h.phases(u, t_s);
     let (mut ua, (mut ga, mut ca)) = (us[0], h.g(us[0], t_s, dp));
     for &ub in &us[1..] {
@@ -137,7 +137,7 @@ pub fn by_cruise_velocity(
             let tol = 1e-12 * (dp.abs() + (ua.abs() + ub.abs()) * t_s);
             let u = illinois(|u| h.g(u, t_s, dp).0, ua, ub, ga, gb, tol);
             if let Some(p) = build_refined(start, target, lim, u, 0.0, false, false, lim.v_max, &make)
-                && ok(p)
+                && lasts(&p, t_s)
             {
                 return Some(p);
             }

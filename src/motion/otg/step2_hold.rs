@@ -22,6 +22,7 @@
 use super::bracket::illinois;
 use super::position::{DofLimits, Phases, build_refined};
 use super::profile::{Profile, State};
+use super::step2::lasts;
 
 /// Samples of g over the admissible hold accelerations (32: a still-failing case costs ~28 µs;
 /// 64 found a few more profiles per million cases for ~41 µs).
@@ -169,7 +170,6 @@ pub fn with_free_holds(start: State, target: State, lim: &DofLimits, t_s: f64) -
                 continue;
             }
             let make = |a1: f64, _: f64| h.phases(a1);
-            let ok = |p: &Profile| (p.duration_s() - t_s).abs() <= 1e-9 * (1.0 + t_s);
             let at = |k: usize| lo + (hi - lo) * k as f64 / SAMPLES as f64;
             let (mut xa, (mut ga, mut ha)) = (at(0), h.g(at(0)));
             ga -= dp;
@@ -182,7 +182,7 @@ pub fn with_free_holds(start: State, target: State, lim: &DofLimits, t_s: f64) -
                     let tol = 1e-13 * (dp.abs() + start.v.abs() * t_s + 1e-300);
                     let x = illinois(|a1| h.g(a1).0 - dp, xa, xb, ga, gb, tol);
                     if let Some(p) = build_refined(start, target, lim, x, 0.0, false, false, lim.a_max, &make)
-                        && ok(&p)
+                        && lasts(&p, t_s)
                     {
                         return Some(p);
                     }
