@@ -4,8 +4,11 @@
 //! families but the degree-6 cruise without holds) is solved in closed form (`closed`), higher
 //! degrees by isolation between the closed-form critical points (`isolate`). The pure
 //! isolation solver stays available as the reference (`roots_in_isolated`, used by the tests
-//! and the benchmark).
+//! and the benchmark). Most family polynomials have no root in their interval at all: a sign
+//! test on the Bernstein coefficients (`bernstein`) proves that for three in four of step 1's
+//! before anything is solved.
 
+mod bernstein;
 mod closed;
 mod isolate;
 
@@ -54,6 +57,9 @@ fn unscale(out: &mut [f64; MAX_ROOTS], k: usize, s: f64) -> usize {
 /// Real roots of `c[0] + c[1] x + ... + c[6] x^6` in [lo, hi], ascending. Returns the count.
 pub fn roots_in(c: &[f64; 7], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> usize {
     let Some((d, n, s)) = scaled(c, lo, hi) else { return 0 };
+    if bernstein::clear_of_zero(&d, n, lo / s, hi / s) {
+        return 0;
+    }
     let k = if n <= 4 {
         closed::solve(&d, n, lo / s, hi / s, out)
     } else {
