@@ -10,7 +10,7 @@
 //! family formulas are derived for a signed jerk `j` and signed limits `am`, `vm`.
 
 use super::polys::step1 as poly;
-use super::profile::{Profile, State};
+use super::profile::{Profile, State, Sweep};
 use super::roots::{MAX_ROOTS, Solver, roots_in};
 
 /// Kinematic limits of one DOF (all > 0).
@@ -36,9 +36,14 @@ const TOL_LIM: f64 = 5e-10;
 /// others to stretch). `vm`, `am` are the profile's peaks. Returns the (position, velocity)
 /// floors.
 pub fn rounding_floor(prof: &Profile, target: State, vm: f64, am: f64) -> (f64, f64) {
-    let t = prof.duration_s();
-    let path_p = prof.start.p.abs() + target.p.abs() + vm * t + 0.5 * am * t * t;
-    let path_v = prof.start.v.abs() + target.v.abs() + am * t;
+    rounding_floor_over(prof.start, target, prof.duration_s(), vm, am)
+}
+
+/// `rounding_floor` of a profile from `start` lasting `t` seconds.
+#[inline]
+fn rounding_floor_over(start: State, target: State, t: f64, vm: f64, am: f64) -> (f64, f64) {
+    let path_p = start.p.abs() + target.p.abs() + vm * t + 0.5 * am * t * t;
+    let path_v = start.v.abs() + target.v.abs() + am * t;
     (16.0 * f64::EPSILON * path_p, 16.0 * f64::EPSILON * path_v)
 }
 
@@ -58,11 +63,11 @@ pub enum Fit {
 
 /// `Fit` of a profile (one integration).
 pub fn fit(prof: &Profile, target: State, lim: &DofLimits) -> Fit {
-    let (vm, am, e) = prof.peak_va_end();
+    let Sweep { v_peak: vm, a_peak: am, end: e, duration_s } = prof.sweep();
     if vm > lim.v_max * (1.0 + 1e-6) + TOL_LIM || am > lim.a_max * (1.0 + 1e-6) + TOL_LIM {
         return Fit::OverLimits;
     }
-    let (fp, fv) = rounding_floor(prof, target, vm, am);
+    let (fp, fv) = rounding_floor_over(prof.start, target, duration_s, vm, am);
     if vm <= lim.v_max + TOL_LIM
         && am <= lim.a_max + TOL_LIM
         && (e.v - target.v).abs() <= TOL_V.max(fv)

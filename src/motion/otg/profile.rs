@@ -115,20 +115,29 @@ impl Profile {
 
     /// `peak_va` and the end state in one pass.
     pub fn peak_va_end(&self) -> (f64, f64, State) {
+        let sw = self.sweep();
+        (sw.v_peak, sw.a_peak, sw.end)
+    }
+
+    /// One integration over the phases: peaks of |v| and |a|, end state and duration (what
+    /// checking a candidate needs, and the cost of every candidate of steps 1 and 2).
+    #[inline]
+    pub fn sweep(&self) -> Sweep {
         let mut s = self.start;
-        let (mut vm, mut am) = (s.v.abs(), s.a.abs());
+        let (mut vm, mut am, mut t) = (s.v.abs(), s.a.abs(), 0.0);
         for ph in self.phases() {
-            if ph.jerk != 0.0 {
-                let tz = -s.a / ph.jerk;
-                if tz > 0.0 && tz < ph.duration_s {
-                    vm = vm.max(s.advance(ph.jerk, tz).v.abs());
-                }
+            let next = s.advance(ph.jerk, ph.duration_s);
+            // |v| has an interior maximum only where a changes sign (then jerk != 0): the
+            // velocity there is v - a^2 / (2 j).
+            if (s.a > 0.0 && next.a < 0.0) || (s.a < 0.0 && next.a > 0.0) {
+                vm = vm.max((s.v - s.a * s.a / (2.0 * ph.jerk)).abs());
             }
-            s = s.advance(ph.jerk, ph.duration_s);
+            s = next;
             vm = vm.max(s.v.abs());
             am = am.max(s.a.abs());
+            t += ph.duration_s;
         }
-        (vm, am, s)
+        Sweep { v_peak: vm, a_peak: am, end: s, duration_s: t }
     }
 
     /// Newton-correct the duration of the zero-jerk phase `k` so the final position is
@@ -177,6 +186,15 @@ impl Profile {
         }
         ex
     }
+}
+
+/// Result of [`Profile::sweep`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sweep {
+    pub v_peak: f64,
+    pub a_peak: f64,
+    pub end: State,
+    pub duration_s: f64,
 }
 
 /// Position extrema of one DOF over a trajectory.

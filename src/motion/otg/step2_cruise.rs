@@ -5,11 +5,11 @@
 //! its peak would exceed it — and T fixes the cruise time, so the position condition is one
 //! continuous function g(u) (C1 across the hold thresholds, where the four cruise families
 //! of `step2` meet). A sign change of g is bracketed on a few samples and solved by regula
-//! falsi (Illinois), then built and checked like every other candidate. Step 2 needs one valid
+//! falsi (Anderson–Björck), then built and checked like every other candidate. Step 2 needs one valid
 //! profile, not all of them; when no sign change is found the complete polynomial search of
 //! `step2` decides, so this path can only make step 2 faster, never miss a profile it found.
 
-use super::bracket::illinois;
+use super::bracket::regula_falsi;
 use super::position::{DofLimits, Phases, build_refined};
 use super::profile::{Profile, State};
 use super::step2::lasts;
@@ -68,11 +68,72 @@ impl Halves {
     }
 
     /// g(u): final position error of the profile with cruise velocity u, and its cruise time.
-    fn g(&self, u: f64, t_s: f64, dp: f64) -> (f64, f64) {
-        let (ph, n) = self.phases(u, t_s);
-        let s = ph[..n].iter().fold(State::new(0.0, self.v0, self.a0), |s, &(j, t)| s.advance(j, t));
-        (s.p - dp, ph[3].1)
+    /// The phases of `phases` integrated in closed form, with the jerk's reciprocals taken
+    /// once (`Speed`): g is evaluated ~8 times per step-2 call, the profile built once.
+    fn g(&self, k: &Speed, u: f64, t_s: f64, dp: f64) -> (f64, f64) {
+        let (j1, j2) = (self.s1 * self.j, self.s2 * self.j);
+        let amax2 = self.a_max * self.a_max;
+        // Half 1: jerk j1 for ta to the peak x, hold h at x, jerk -j1 for tb to (u, 0).
+        let r1 = j1 * (u - self.v0) + 0.5 * self.a0 * self.a0;
+        let (x, ta, h, tb) = if r1 <= amax2 {
+            let x = self.s1 * r1.max(0.0).sqrt();
+            (x, (x - self.a0) * k.inv_j1, 0.0, x * k.inv_j1)
+        } else {
+            let am = self.s1 * self.a_max;
+            (am, (am - self.a0) * k.inv_j1, (u - self.v0 - k.dv_hold1) * k.inv_am1, am * k.inv_j1)
+        };
+        // Half 2 from (u, 0): jerk j2 for tc to the peak y, hold h2, jerk -j2 for td to af.
+        let r2 = j2 * (self.vf - u) + 0.5 * self.af * self.af;
+        let (y, tc, h2, td) = if r2 <= amax2 {
+            let y = self.s2 * r2.max(0.0).sqrt();
+            (y, y * k.inv_j2, 0.0, (y - self.af) * k.inv_j2)
+        } else {
+            let am = self.s2 * self.a_max;
+            (am, am * k.inv_j2, (self.vf - u - k.dv_hold2) * k.inv_am2, (am - self.af) * k.inv_j2)
+        };
+        let cruise = t_s - (ta + h + tb + tc + h2 + td);
+        let va = self.v0 + ta * (self.a0 + 0.5 * ta * j1);
+        let vh = va + x * h;
+        let vc = u + 0.5 * tc * tc * j2;
+        let vh2 = vc + y * h2;
+        let p = ta * (self.v0 + ta * (0.5 * self.a0 + ta * k.j1_6))
+            + h * (va + 0.5 * h * x)
+            + tb * (vh + tb * (0.5 * x - tb * k.j1_6))
+            + u * cruise
+            + tc * (u + tc * tc * k.j2_6)
+            + h2 * (vc + 0.5 * h2 * y)
+            + td * (vh2 + td * (0.5 * y - td * k.j2_6));
+        (p - dp, cruise)
     }
+
+    /// The constants of `g` for these halves.
+    fn speed(&self) -> Speed {
+        let (j1, j2) = (self.s1 * self.j, self.s2 * self.j);
+        let (am1, am2) = (self.s1 * self.a_max, self.s2 * self.a_max);
+        Speed {
+            inv_j1: 1.0 / j1,
+            inv_j2: 1.0 / j2,
+            j1_6: j1 / 6.0,
+            j2_6: j2 / 6.0,
+            inv_am1: 1.0 / am1,
+            inv_am2: 1.0 / am2,
+            dv_hold1: (2.0 * am1 * am1 - self.a0 * self.a0) / (2.0 * j1),
+            dv_hold2: (2.0 * am2 * am2 - self.af * self.af) / (2.0 * j2),
+        }
+    }
+}
+
+/// Per-call constants of `Halves::g`: reciprocals and the velocity changes of the jerk phases
+/// around a hold at the acceleration limit.
+struct Speed {
+    inv_j1: f64,
+    inv_j2: f64,
+    j1_6: f64,
+    j2_6: f64,
+    inv_am1: f64,
+    inv_am2: f64,
+    dv_hold1: f64,
+    dv_hold2: f64,
 }
 
 /// A valid profile of duration `t_s` with a cruise, halves in jerk directions `s1`, `s2`, or
@@ -129,13 +190,14 @@ pub fn by_cruise_velocity(
     let us = &mut us[..n];
     us.sort_unstable_by(f64::total_cmp);
     let make = |u: f64, _: f64| h.phases(u, t_s);
-    let (mut ua, (mut ga, mut ca)) = (us[0], h.g(us[0], t_s, dp));
+    let k = h.speed();
+    let (mut ua, (mut ga, mut ca)) = (us[0], h.g(&k, us[0], t_s, dp));
     for &ub in &us[1..] {
-        let (gb, cb) = h.g(ub, t_s, dp);
+        let (gb, cb) = h.g(&k, ub, t_s, dp);
         // A root with a cruise needs the cruise time non-negative at one end at least.
         if (ga <= 0.0) != (gb <= 0.0) && (ca >= 0.0 || cb >= 0.0) {
             let tol = 1e-12 * (dp.abs() + (ua.abs() + ub.abs()) * t_s);
-            let u = illinois(|u| h.g(u, t_s, dp).0, ua, ub, ga, gb, tol);
+            let u = regula_falsi(|u| h.g(&k, u, t_s, dp).0, ua, ub, ga, gb, tol);
             if let Some(p) = build_refined(start, target, lim, u, 0.0, false, false, lim.v_max, &make)
                 && lasts(&p, t_s)
             {

@@ -19,7 +19,7 @@
 //! are the shapes Ruckig's step 2 returned for DOFs the first two missed
 //! (`benches/reference/ruckig_durations.py`).
 
-use super::bracket::illinois;
+use super::bracket::regula_falsi;
 use super::position::{DofLimits, Phases, build_refined};
 use super::profile::{Profile, State};
 use super::step2::lasts;
@@ -180,7 +180,7 @@ pub fn with_free_holds(start: State, target: State, lim: &DofLimits, t_s: f64) -
                 if ga.is_finite() && gb.is_finite() && (ga <= 0.0) != (gb <= 0.0) && (ha >= 0.0 || hb >= 0.0)
                 {
                     let tol = 1e-13 * (dp.abs() + start.v.abs() * t_s + 1e-300);
-                    let x = illinois(|a1| h.g(a1).0 - dp, xa, xb, ga, gb, tol);
+                    let x = regula_falsi(|a1| h.g(a1).0 - dp, xa, xb, ga, gb, tol);
                     if let Some(p) = build_refined(start, target, lim, x, 0.0, false, false, lim.a_max, &make)
                         && lasts(&p, t_s)
                     {
