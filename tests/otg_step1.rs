@@ -1,9 +1,11 @@
-//! Step 1 prunes the families of a direction once the profile cruising at v_max in it is valid
-//! (`position::step1_into`). The pruned enumeration must find every profile the exhaustive one
-//! finds, since the blocked intervals come from all of them; the only differences allowed are
-//! near-duplicates (durations within 1e-5 relative) at the boundary between two families,
-//! where the exhaustive enumeration reports the same profile twice. Random and extreme limits;
-//! `OTG_CASES=4000000 cargo test --release --test otg_step1` for the large run.
+//! Step 1 prunes the families of a direction once the profile cruising at v_max in it is valid,
+//! bounds the peaks of the family without limits by the velocity condition, and its solver
+//! skips the polynomials the Bernstein test shows root-free (`position::step1_into`). The
+//! pruned enumeration must find every profile the exhaustive one (`step1_exhaustive`: none of
+//! the three) finds, since the blocked intervals come from all of them; the only differences
+//! allowed are near-duplicates (durations within 1e-5 relative) at the boundary between two
+//! families, where the exhaustive enumeration reports the same profile twice. Random and
+//! extreme limits; `OTG_CASES=4000000 cargo test --release --test otg_step1` for the large run.
 
 #[path = "otg_support/mod.rs"]
 mod common;

@@ -11,7 +11,7 @@
 
 use super::polys::step1 as poly;
 use super::profile::{Profile, State, Sweep};
-use super::roots::{MAX_ROOTS, Solver, roots_in};
+use super::roots::{MAX_ROOTS, Solver, roots_in, roots_in_unexcluded};
 
 /// Kinematic limits of one DOF (all > 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -323,9 +323,10 @@ pub fn step1_into(start: State, target: State, lim: &DofLimits, roots_in: Solver
 }
 
 /// `step1_into` solving every family in both directions, without the pruning after a valid
-/// velocity-limited profile: the reference the pruned enumeration is tested against.
+/// velocity-limited profile, the peak bounds of the family without limits and the Bernstein
+/// exclusion of the solver: the reference the pruned enumeration is tested against.
 pub fn step1_exhaustive(start: State, target: State, lim: &DofLimits, out: &mut Step1) {
-    step1_families(start, target, lim, roots_in, true, out);
+    step1_families(start, target, lim, roots_in_unexcluded, true, out);
 }
 
 fn step1_families(
@@ -352,8 +353,12 @@ fn step1_families(
             out.insert(p);
         }
     };
-    // Already at the target: the empty profile.
-    try_build(&[], out);
+    // Already at the target: the empty profile (checked only when start and target are close,
+    // a necessary condition far looser than the tolerances of `fit`).
+    let close = |x: f64, y: f64| (x - y).abs() <= 1e-6 * (1.0 + x.abs() + y.abs());
+    if close(start.p, target.p) && close(v0, vf) && close(a0, af) {
+        try_build(&[], out);
+    }
     for dir in [1.0, -1.0] {
         let j = dir * lim.j_max;
         let am = dir * amax;
@@ -407,11 +412,21 @@ fn step1_families(
                 }
             }
         }
-        // No velocity limit, neither acceleration limit: peaks x = a1, y = a2.
-        let c = poly::poly_s1_none(v0, a0, dp, vf, af, j);
-        let (lo, hi) = peak_range(dir, a0, amax);
-        let n = roots_in(&c, lo, hi, &mut roots);
+        // No velocity limit, neither acceleration limit: peaks x = a1, y = a2, with
+        // x^2 - y^2 = kk (the velocity condition). Both within ±a_max, so |kk| <= a_max^2 and
+        // |x| <= sqrt(a_max^2 + kk): no polynomial to solve otherwise, and a tighter interval
+        // for the exclusion test (the margin is far wider than the limit tolerance of `fit`).
         let kk = 0.5 * (2.0 * j * (vf - v0) + a0 * a0 - af * af);
+        let amax2 = (amax * (1.0 + 1e-6) + 1e-9).powi(2);
+        let (lo, hi) = peak_range(dir, a0, amax);
+        let n = if exhaustive {
+            roots_in(&poly::poly_s1_none(v0, a0, dp, vf, af, j), lo, hi, &mut roots)
+        } else if kk.abs() <= amax2 {
+            let x_max = (amax2 + kk.min(0.0)).sqrt();
+            roots_in(&poly::poly_s1_none(v0, a0, dp, vf, af, j), lo.max(-x_max), hi.min(x_max), &mut roots)
+        } else {
+            0
+        };
         for &x in &roots[..n] {
             let (pp, qq) = poly::rem_s1_none(v0, a0, dp, vf, af, j, x);
             let ysq = x * x - kk;

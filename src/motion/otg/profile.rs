@@ -37,12 +37,19 @@ pub struct Phase {
 }
 
 /// A one-DOF trajectory: start state and a list of constant-jerk phases. After the last phase
-/// the motion continues with constant acceleration (the target acceleration).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// the motion continues with constant acceleration (the target acceleration). Equality looks
+/// at the phases in use only.
+#[derive(Debug, Clone, Copy, Default)]
 pub struct Profile {
     pub start: State,
     pub phases: [Phase; MAX_PHASES],
     pub len: usize,
+}
+
+impl PartialEq for Profile {
+    fn eq(&self, other: &Self) -> bool {
+        self.start == other.start && self.phases() == other.phases()
+    }
 }
 
 impl Profile {

@@ -219,14 +219,16 @@ impl DofPlan {
             || self.step1.blocked().iter().any(|&(lo, hi)| tm > lo + tol && tm < hi - tol)
     }
 
-    /// Main profile (after braking) of total duration `t`.
-    fn solve(&self, t: f64, interface: Interface) -> Option<Profile> {
+    /// The profile of total duration `t` (braking prefix included) into `out`; false when this
+    /// DOF cannot take `t`.
+    fn solve_into(&self, t: f64, interface: Interface, out: &mut Profile) -> bool {
         let tm = t - self.offset();
         let tol = 1e-12 * (1.0 + tm);
         if let Some(p) = self.step1.with_duration(tm, tol) {
-            return Some(*p);
+            self.join_into(p, out);
+            return true;
         }
-        match interface {
+        let main = match interface {
             // The closed-form solver first; where it misses (ill-conditioned polynomials of
             // extreme limits), pure isolation, which the previous version used throughout.
             Interface::Position => {
@@ -235,12 +237,17 @@ impl DofPlan {
                 })
             }
             Interface::Velocity => velocity::solve(self.start, self.target, &self.lim, tm),
-        }
+        };
+        main.map(|m| self.join_into(&m, out)).is_some()
     }
 
-    /// The braking prefix followed by `main`, written into `out`.
+    /// The braking prefix followed by `main`, written into `out` (only the phases in use are
+    /// copied: a profile holds twelve).
     fn join_into(&self, main: &Profile, out: &mut Profile) {
-        *out = self.brake;
+        let n = self.brake.len;
+        out.start = self.brake.start;
+        out.phases[..n].copy_from_slice(self.brake.phases());
+        out.len = n;
         out.extend(main);
     }
 }
@@ -369,9 +376,8 @@ impl<const N: usize> Calculator<N> {
                 continue;
             }
             for (p, pl) in out.profiles.iter_mut().zip(plans.iter()) {
-                match pl.solve(t, input.interface) {
-                    Some(m) => pl.join_into(&m, p),
-                    None => continue 'cand,
+                if !pl.solve_into(t, input.interface, p) {
+                    continue 'cand;
                 }
             }
             out.duration_s = out.profiles.iter().map(Profile::duration_s).fold(t, f64::max);

@@ -56,8 +56,19 @@ fn unscale(out: &mut [f64; MAX_ROOTS], k: usize, s: f64) -> usize {
 
 /// Real roots of `c[0] + c[1] x + ... + c[6] x^6` in [lo, hi], ascending. Returns the count.
 pub fn roots_in(c: &[f64; 7], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> usize {
+    closed_form(c, lo, hi, out, true)
+}
+
+/// `roots_in` without the Bernstein exclusion test: the reference of the step-1 comparison
+/// (`position::step1_exhaustive`), where every polynomial is solved.
+pub fn roots_in_unexcluded(c: &[f64; 7], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> usize {
+    closed_form(c, lo, hi, out, false)
+}
+
+#[inline]
+fn closed_form(c: &[f64; 7], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS], exclude: bool) -> usize {
     let Some((d, n, s)) = scaled(c, lo, hi) else { return 0 };
-    if bernstein::clear_of_zero(&d, n, lo / s, hi / s) {
+    if exclude && bernstein::clear_of_zero(&d, n, lo / s, hi / s) {
         return 0;
     }
     let k = if n <= 4 {
