@@ -516,8 +516,20 @@ fn step1_families(
         let cc = (a0 * a0 - af * af + 2.0 * j * (vf - v0)) / (2.0 * am * j);
         // A hold at ±a_max for h changes the velocity by a_max h, at most 2 v_max.
         let hi = 2.0 * lim.v_max / amax * (1.0 + 1e-9);
-        let n = if reach_up && reach_down {
-            roots_in(&poly::poly_s1_acc0_acc1(v0, a0, dp, vf, af, j, am), -1e-9 * hi, hi, &mut roots)
+        let (lo, hi) = if exhaustive {
+            (-1e-9 * hi, hi)
+        } else {
+            // Both holds non-negative, x >= 0 and h1 = x + cc >= 0, and the peak velocity,
+            // v0 + (2 a_max^2 - a0^2) / (2 j_max) + a_max h1 in direction `dir`, within v_max:
+            // h1 <= h1_max. Up to 1 µs below zero is tolerated, as a clamped hold of that
+            // length changes the final velocity by a_max * 1e-6, which no tolerance accepts
+            // (the rounding floor reaches it only for durations of ~1e8 s).
+            let h1_max = (vm - v0 - (2.0 * am * am - a0 * a0) / (2.0 * j)) / am;
+            let slack = 1e-6 + 1e-9 * hi;
+            ((-cc).max(0.0) - slack, hi.min(h1_max - cc + slack))
+        };
+        let n = if reach_up && reach_down && lo <= hi {
+            roots_in(&poly::poly_s1_acc0_acc1(v0, a0, dp, vf, af, j, am), lo, hi, &mut roots)
         } else {
             0
         };

@@ -136,7 +136,7 @@ impl Profile {
             let next = s.advance(ph.jerk, ph.duration_s);
             // |v| has an interior maximum only where a changes sign (then jerk != 0): the
             // velocity there is v - a^2 / (2 j).
-            if (s.a > 0.0 && next.a < 0.0) || (s.a < 0.0 && next.a > 0.0) {
+            if s.a * next.a < 0.0 {
                 vm = vm.max((s.v - s.a * s.a / (2.0 * ph.jerk)).abs());
             }
             s = next;

@@ -106,19 +106,20 @@ impl Halves {
         (p - dp, cruise)
     }
 
-    /// The constants of `g` for these halves.
-    fn speed(&self) -> Speed {
+    /// The constants of `g` for these halves, from 1 / j_max and 1 / a_max.
+    fn speed(&self, inv_j: f64, inv_a: f64) -> Speed {
+        let (inv_j1, inv_j2) = (self.s1 * inv_j, self.s2 * inv_j);
         let (j1, j2) = (self.s1 * self.j, self.s2 * self.j);
-        let (am1, am2) = (self.s1 * self.a_max, self.s2 * self.a_max);
+        let two_amax2 = 2.0 * self.a_max * self.a_max;
         Speed {
-            inv_j1: 1.0 / j1,
-            inv_j2: 1.0 / j2,
+            inv_j1,
+            inv_j2,
             j1_6: j1 / 6.0,
             j2_6: j2 / 6.0,
-            inv_am1: 1.0 / am1,
-            inv_am2: 1.0 / am2,
-            dv_hold1: (2.0 * am1 * am1 - self.a0 * self.a0) / (2.0 * j1),
-            dv_hold2: (2.0 * am2 * am2 - self.af * self.af) / (2.0 * j2),
+            inv_am1: self.s1 * inv_a,
+            inv_am2: self.s2 * inv_a,
+            dv_hold1: 0.5 * (two_amax2 - self.a0 * self.a0) * inv_j1,
+            dv_hold2: 0.5 * (two_amax2 - self.af * self.af) * inv_j2,
         }
     }
 }
@@ -149,6 +150,7 @@ pub fn by_cruise_velocity(
     let (v0, a0, vf, af) = (start.v, start.a, target.v, target.a);
     let dp = target.p - start.p;
     let jm = lim.j_max;
+    let inv_j = 1.0 / jm;
     let h = Halves { j: jm, a_max: lim.a_max, a0, af, v0, vf, s1, s2 };
     // Admissible u: each half's first phase runs forwards (its peak on the far side of the
     // boundary acceleration), |u| <= v_max.
@@ -156,13 +158,13 @@ pub fn by_cruise_velocity(
     let c2 = (s2 * af).max(0.0).powi(2) - 0.5 * af * af;
     // s1 (u - v0) >= c1 / jm and s2 (vf - u) >= c2 / jm.
     let (mut lo, mut hi) = (-lim.v_max, lim.v_max);
-    let b1 = v0 + s1 * c1 / jm;
+    let b1 = v0 + s1 * c1 * inv_j;
     if s1 > 0.0 {
         lo = lo.max(b1)
     } else {
         hi = hi.min(b1)
     }
-    let b2 = vf - s2 * c2 / jm;
+    let b2 = vf - s2 * c2 * inv_j;
     if s2 > 0.0 {
         hi = hi.min(b2)
     } else {
@@ -173,24 +175,29 @@ pub fn by_cruise_velocity(
     }
     // Sample points: uniform, plus the hold thresholds (where g's second derivative jumps).
     let amax2 = lim.a_max * lim.a_max;
-    let th1 = v0 + s1 * (amax2 - 0.5 * a0 * a0) / jm;
-    let th2 = vf - s2 * (amax2 - 0.5 * af * af) / jm;
+    let th1 = v0 + s1 * (amax2 - 0.5 * a0 * a0) * inv_j;
+    let th2 = vf - s2 * (amax2 - 0.5 * af * af) * inv_j;
     let mut us = [0.0; SAMPLES + 3];
     let mut n = 0;
     for k in 0..=SAMPLES {
         us[n] = lo + (hi - lo) * k as f64 / SAMPLES as f64;
         n += 1;
     }
+    // Inserted in order (the uniform samples are sorted already).
     for th in [th1, th2] {
         if th > lo && th < hi {
-            us[n] = th;
+            let mut m = n;
+            while us[m - 1] > th {
+                us[m] = us[m - 1];
+                m -= 1;
+            }
+            us[m] = th;
             n += 1;
         }
     }
-    let us = &mut us[..n];
-    us.sort_unstable_by(f64::total_cmp);
+    let us = &us[..n];
     let make = |u: f64, _: f64| h.phases(u, t_s);
-    let k = h.speed();
+    let k = h.speed(inv_j, 1.0 / lim.a_max);
     let (mut ua, (mut ga, mut ca)) = (us[0], h.g(&k, us[0], t_s, dp));
     for &ub in &us[1..] {
         let (gb, cb) = h.g(&k, ub, t_s, dp);

@@ -21,19 +21,24 @@ pub type Solver = fn(&[f64; 7], f64, f64, &mut [f64; MAX_ROOTS]) -> usize;
 /// Scaled form: coefficients of p(s u) / max_k |c_k s^k| in u, effective degree, scale s.
 #[inline]
 fn scaled(c: &[f64; 7], lo: f64, hi: f64) -> Option<([f64; 7], usize, f64)> {
-    let s = lo.abs().max(hi.abs());
-    if !(s.is_finite() && s > 0.0 && lo <= hi) {
+    let s = if -lo > hi { -lo } else { hi };
+    // Written with plain comparisons (NaN fails them): the NaN-aware `f64::max` cost a
+    // fifth of a call that the exclusion test then rejects.
+    if !(s > 0.0 && s < f64::INFINITY && lo <= hi) {
         return None;
     }
     let mut d = [0.0; 7];
     let mut sk = 1.0;
-    let mut big: f64 = 0.0;
+    let mut big = 0.0;
     for k in 0..7 {
         d[k] = c[k] * sk;
         sk *= s;
-        big = big.max(d[k].abs());
+        let m = d[k].abs();
+        if m > big {
+            big = m;
+        }
     }
-    if !(big.is_finite() && big > 0.0) {
+    if !(big > 0.0 && big < f64::INFINITY) || d.iter().any(|dk| dk.is_nan()) {
         return None;
     }
     let mut n = 6;
