@@ -259,8 +259,11 @@ impl Step1 {
             return;
         }
         let end = self.len.min(Self::CAP - 1);
-        self.profiles.copy_within(i..end, i + 1);
-        self.durations_s.copy_within(i..end, i + 1);
+        // Usually appended at the end: no (empty) moves then.
+        if i < end {
+            self.profiles.copy_within(i..end, i + 1);
+            self.durations_s.copy_within(i..end, i + 1);
+        }
         self.profiles[i] = p;
         self.durations_s[i] = t;
         self.len = (self.len + 1).min(Self::CAP);

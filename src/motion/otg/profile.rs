@@ -132,16 +132,25 @@ impl Profile {
     pub fn sweep(&self) -> Sweep {
         let mut s = self.start;
         let (mut vm, mut am, mut t) = (s.v.abs(), s.a.abs(), 0.0);
+        // Plain comparisons instead of the NaN-aware `f64::max` (a NaN phase leaves a NaN end
+        // state, which no check accepts).
         for ph in self.phases() {
             let next = s.advance(ph.jerk, ph.duration_s);
             // |v| has an interior maximum only where a changes sign (then jerk != 0): the
             // velocity there is v - a^2 / (2 j).
             if s.a * next.a < 0.0 {
-                vm = vm.max((s.v - s.a * s.a / (2.0 * ph.jerk)).abs());
+                let v = (s.v - s.a * s.a / (2.0 * ph.jerk)).abs();
+                if v > vm {
+                    vm = v;
+                }
             }
             s = next;
-            vm = vm.max(s.v.abs());
-            am = am.max(s.a.abs());
+            if s.v.abs() > vm {
+                vm = s.v.abs();
+            }
+            if s.a.abs() > am {
+                am = s.a.abs();
+            }
             t += ph.duration_s;
         }
         Sweep { v_peak: vm, a_peak: am, end: s, duration_s: t }
