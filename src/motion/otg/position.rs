@@ -10,7 +10,7 @@
 //! family formulas are derived for a signed jerk `j` and signed limits `am`, `vm`.
 
 use super::polys::step1 as poly;
-use super::profile::{Profile, State, Sweep};
+use super::profile::{MAX_PHASES, Phase, Profile, State, Sweep};
 use super::roots::{MAX_ROOTS, Solver, roots_in, roots_in_unexcluded};
 
 /// Kinematic limits of one DOF (all > 0).
@@ -84,57 +84,60 @@ pub fn valid(prof: &Profile, target: State, lim: &DofLimits) -> bool {
     fit(prof, target, lim) == Fit::Valid
 }
 
-/// Builds a profile from (jerk, duration) phases: durations slightly below zero from rounding
-/// are clamped, clearly negative or non-finite ones reject the candidate; the result must be
-/// valid. With `polish` (free duration, step 1) the last zero-jerk phase is Newton-polished on
-/// the final position when only that is off; step 2 must keep the duration and polishes the
-/// family unknown instead.
+/// Builds a profile from (jerk, duration) phases (a family's seven, unused ones (0, 0)):
+/// durations slightly below zero from rounding are clamped, clearly negative or non-finite
+/// ones reject the candidate; the result must be valid. With `polish` (free duration, step 1)
+/// the last zero-jerk phase is Newton-polished on the final position when only that is off;
+/// step 2 must keep the duration and polishes the family unknown instead.
 pub fn build(
     start: State,
     target: State,
     lim: &DofLimits,
-    phases: &[(f64, f64)],
+    phases: &[(f64, f64); 7],
     polish: bool,
 ) -> Option<Profile> {
     build_fit(start, target, lim, phases, polish).ok()
 }
 
 /// `build`, with the reason of a rejection (a negative phase counts as `EndOff`: the caller
-/// decides from the durations whether polishing can help).
+/// decides from the durations whether polishing can help). The loops run over all seven
+/// phases without data-dependent branches: every candidate of steps 1 and 2 passes here, and
+/// a varying phase count cost more in mispredicted branches than the empty phases cost.
 fn build_fit(
     start: State,
     target: State,
     lim: &DofLimits,
-    phases: &[(f64, f64)],
+    phases: &[(f64, f64); 7],
     polish: bool,
 ) -> Result<Profile, Fit> {
     let total: f64 = phases.iter().map(|p| p.1.abs()).sum();
-    if !total.is_finite() {
-        return Err(Fit::EndOff);
-    }
-    let tol = 1e-12 * (1.0 + total);
     // Most rejected candidates have a negative phase: reject before building anything.
-    if phases.iter().any(|p| p.1 < -tol) {
+    let shortest = phases.iter().fold(f64::INFINITY, |m, p| if p.1 < m { p.1 } else { m });
+    if !(total.is_finite() && shortest >= -1e-12 * (1.0 + total)) {
         return Err(Fit::EndOff);
     }
     let mut prof = Profile::new(start);
-    let mut hold = None;
+    let mut hold = usize::MAX;
     for &(j, t) in phases {
-        if j == 0.0 && t > 0.0 {
-            hold = Some(prof.len);
-        }
-        prof.push(j, t.max(0.0));
+        // Zero-length phases are dropped (the slot is overwritten by the next phase).
+        prof.phases[prof.len] = Phase { jerk: j, duration_s: t };
+        let keep = t > 0.0;
+        hold = if keep && j == 0.0 { prof.len } else { hold };
+        prof.len += usize::from(keep);
     }
-    match (fit(&prof, target, lim), hold) {
-        (Fit::Valid, _) => Ok(prof),
-        (Fit::PositionOff, Some(k)) if polish => {
-            prof.polish_hold(k, target.p);
+    if prof.len < MAX_PHASES {
+        prof.phases[prof.len] = Phase::default();
+    }
+    match fit(&prof, target, lim) {
+        Fit::Valid => Ok(prof),
+        Fit::PositionOff if polish && hold != usize::MAX => {
+            prof.polish_hold(hold, target.p);
             match fit(&prof, target, lim) {
                 Fit::Valid => Ok(prof),
                 other => Err(other),
             }
         }
-        (other, _) => Err(other),
+        other => Err(other),
     }
 }
 
@@ -161,7 +164,7 @@ pub fn build_refined(
     make: &dyn Fn(f64, f64) -> Phases,
 ) -> Option<Profile> {
     let ph = make(x, y);
-    match build_fit(start, target, lim, &ph.0[..ph.1], polish) {
+    match build_fit(start, target, lim, &ph.0, polish) {
         Ok(p) => return Some(p),
         // Over a limit by more than a root's imprecision: the family has no profile here.
         Err(Fit::OverLimits) => return None,
@@ -204,7 +207,7 @@ pub fn build_refined(
             x -= rp / dpx;
         }
         let ph = make(x, y);
-        if let Some(p) = build(start, target, lim, &ph.0[..ph.1], polish) {
+        if let Some(p) = build(start, target, lim, &ph.0, polish) {
             return Some(p);
         }
     }
@@ -346,7 +349,7 @@ fn step1_families(
     let (dp, vf, af) = (target.p - start.p, target.v, target.a);
     let amax = lim.a_max;
     let mut roots = [0.0; MAX_ROOTS];
-    let try_build = |phases: &[(f64, f64)], out: &mut Step1| {
+    let try_build = |phases: &[(f64, f64); 7], out: &mut Step1| {
         if let Some(p) = build(start, target, lim, phases, true) {
             out.insert(p);
         }
@@ -360,7 +363,7 @@ fn step1_families(
     // a necessary condition far looser than the tolerances of `fit`).
     let close = |x: f64, y: f64| (x - y).abs() <= 1e-6 * (1.0 + x.abs() + y.abs());
     if close(start.p, target.p) && close(v0, vf) && close(a0, af) {
-        try_build(&[], out);
+        try_build(&[(0.0, 0.0); 7], out);
     }
     for dir in [1.0, -1.0] {
         let j = dir * lim.j_max;

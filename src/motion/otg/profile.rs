@@ -137,12 +137,12 @@ impl Profile {
         for ph in self.phases() {
             let next = s.advance(ph.jerk, ph.duration_s);
             // |v| has an interior maximum only where a changes sign (then jerk != 0): the
-            // velocity there is v - a^2 / (2 j).
-            if s.a * next.a < 0.0 {
-                let v = (s.v - s.a * s.a / (2.0 * ph.jerk)).abs();
-                if v > vm {
-                    vm = v;
-                }
+            // velocity there is v - a^2 / (2 j). Selected, not branched on: the sign pattern
+            // varies from candidate to candidate.
+            let v_interior = (s.v - 0.5 * s.a * s.a / ph.jerk).abs();
+            let v_interior = if s.a * next.a < 0.0 { v_interior } else { 0.0 };
+            if v_interior > vm {
+                vm = v_interior;
             }
             s = next;
             if s.v.abs() > vm {
