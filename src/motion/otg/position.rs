@@ -10,7 +10,7 @@
 //! family formulas are derived for a signed jerk `j` and signed limits `am`, `vm`.
 
 use super::polys::step1 as poly;
-use super::profile::{MAX_PHASES, Phase, Profile, State, Sweep};
+use super::profile::{Phase, Profile, State, Sweep};
 use super::roots::{MAX_ROOTS, Solver, roots_in, roots_in_unexcluded};
 
 /// Kinematic limits of one DOF (all > 0).
@@ -96,27 +96,32 @@ pub fn build(
     phases: &[(f64, f64); 7],
     polish: bool,
 ) -> Option<Profile> {
-    build_fit(start, target, lim, phases, polish).ok()
+    let mut prof = Profile::EMPTY;
+    (build_fit(start, target, lim, phases, polish, &mut prof) == Fit::Valid).then_some(prof)
 }
 
-/// `build`, with the reason of a rejection (a negative phase counts as `EndOff`: the caller
-/// decides from the durations whether polishing can help). The loops run over all seven
-/// phases without data-dependent branches: every candidate of steps 1 and 2 passes here, and
-/// a varying phase count cost more in mispredicted branches than the empty phases cost.
+/// `build` into `prof`, with the reason of a rejection (a negative phase counts as `EndOff`:
+/// the caller decides from the durations whether polishing can help). Candidates are built in
+/// place: a profile is 224 bytes, and returning it through each layer cost a copy a layer.
+/// The loops run over all seven phases without data-dependent branches: every candidate of
+/// steps 1 and 2 passes here, and a varying phase count cost more in mispredicted branches
+/// than the empty phases cost.
 fn build_fit(
     start: State,
     target: State,
     lim: &DofLimits,
     phases: &[(f64, f64); 7],
     polish: bool,
-) -> Result<Profile, Fit> {
+    prof: &mut Profile,
+) -> Fit {
     let total: f64 = phases.iter().map(|p| p.1.abs()).sum();
     // Most rejected candidates have a negative phase: reject before building anything.
     let shortest = phases.iter().fold(f64::INFINITY, |m, p| if p.1 < m { p.1 } else { m });
     if !(total.is_finite() && shortest >= -1e-12 * (1.0 + total)) {
-        return Err(Fit::EndOff);
+        return Fit::EndOff;
     }
-    let mut prof = Profile::new(start);
+    prof.start = start;
+    prof.len = 0;
     let mut hold = usize::MAX;
     for &(j, t) in phases {
         // Zero-length phases are dropped (the slot is overwritten by the next phase).
@@ -125,19 +130,12 @@ fn build_fit(
         hold = if keep && j == 0.0 { prof.len } else { hold };
         prof.len += usize::from(keep);
     }
-    if prof.len < MAX_PHASES {
-        prof.phases[prof.len] = Phase::default();
-    }
-    match fit(&prof, target, lim) {
-        Fit::Valid => Ok(prof),
+    match fit(prof, target, lim) {
         Fit::PositionOff if polish && hold != usize::MAX => {
             prof.polish_hold(hold, target.p);
-            match fit(&prof, target, lim) {
-                Fit::Valid => Ok(prof),
-                other => Err(other),
-            }
+            fit(prof, target, lim)
         }
-        other => Err(other),
+        other => other,
     }
 }
 
@@ -163,17 +161,33 @@ pub fn build_refined(
     x_scale: f64,
     make: &dyn Fn(f64, f64) -> Phases,
 ) -> Option<Profile> {
+    let mut prof = Profile::EMPTY;
+    build_refined_into(start, target, lim, (x, y, two), polish, x_scale, make, &mut prof).then_some(prof)
+}
+
+/// `build_refined` into `prof` (unknowns `(x, y, two)`); false when no valid profile results.
+#[allow(clippy::too_many_arguments)]
+pub fn build_refined_into(
+    start: State,
+    target: State,
+    lim: &DofLimits,
+    (x, y, two): (f64, f64, bool),
+    polish: bool,
+    x_scale: f64,
+    make: &dyn Fn(f64, f64) -> Phases,
+    prof: &mut Profile,
+) -> bool {
     let ph = make(x, y);
-    match build_fit(start, target, lim, &ph.0, polish) {
-        Ok(p) => return Some(p),
+    match build_fit(start, target, lim, &ph.0, polish, prof) {
+        Fit::Valid => return true,
         // Over a limit by more than a root's imprecision: the family has no profile here.
-        Err(Fit::OverLimits) => return None,
-        Err(_) => {}
+        Fit::OverLimits => return false,
+        _ => {}
     }
     // A clearly negative duration is a wrong branch, not an imprecise root: no polishing.
     let total: f64 = ph.0[..ph.1].iter().map(|p| p.1.abs()).sum();
     if ph.0[..ph.1].iter().any(|p| p.1 < -1e-6 * (1.0 + total)) {
-        return None;
+        return false;
     }
     let (mut x, mut y) = (x, y);
     let res = |x: f64, y: f64| {
@@ -183,7 +197,7 @@ pub fn build_refined(
     let (r0p, r0v) = res(x, y);
     let r0 = r0p.abs() + r0v.abs();
     if r0.is_nan() || r0 >= 1e-3 * (1.0 + target.p.abs() + lim.v_max) {
-        return None;
+        return false;
     }
     for _ in 0..6 {
         let (rp, rv) = res(x, y);
@@ -196,22 +210,22 @@ pub fn build_refined(
             let (dpy, dvy) = ((yp - rp) / hy, (yv - rv) / hy);
             let det = dpx * dvy - dpy * dvx;
             if det == 0.0 || !det.is_finite() {
-                return None;
+                return false;
             }
             x -= (rp * dvy - dpy * rv) / det;
             y -= (dpx * rv - dvx * rp) / det;
         } else {
             if dpx == 0.0 || !dpx.is_finite() {
-                return None;
+                return false;
             }
             x -= rp / dpx;
         }
         let ph = make(x, y);
-        if let Some(p) = build(start, target, lim, &ph.0, polish) {
-            return Some(p);
+        if build_fit(start, target, lim, &ph.0, polish, prof) == Fit::Valid {
+            return true;
         }
     }
-    None
+    false
 }
 
 /// The interval of a peak acceleration x whose jerk phase from `from` runs in direction `dir`
@@ -244,7 +258,7 @@ impl Step1 {
         self.len = 1;
     }
 
-    fn insert(&mut self, p: Profile) {
+    fn insert(&mut self, p: &Profile) {
         let t = p.duration_s();
         let tol = 1e-9 * (1.0 + t);
         let mut i = 0;
@@ -267,7 +281,7 @@ impl Step1 {
             self.profiles.copy_within(i..end, i + 1);
             self.durations_s.copy_within(i..end, i + 1);
         }
-        self.profiles[i] = p;
+        self.profiles[i] = *p;
         self.durations_s[i] = t;
         self.len = (self.len + 1).min(Self::CAP);
     }
@@ -349,14 +363,17 @@ fn step1_families(
     let (dp, vf, af) = (target.p - start.p, target.v, target.a);
     let amax = lim.a_max;
     let mut roots = [0.0; MAX_ROOTS];
-    let try_build = |phases: &[(f64, f64); 7], out: &mut Step1| {
-        if let Some(p) = build(start, target, lim, phases, true) {
-            out.insert(p);
+    // Candidates are built in one scratch profile and copied only when valid.
+    let mut cand = Profile::EMPTY;
+    let mut try_build = |phases: &[(f64, f64); 7], out: &mut Step1| {
+        if build_fit(start, target, lim, phases, true, &mut cand) == Fit::Valid {
+            out.insert(&cand);
         }
     };
-    let refined = |x: f64, y: f64, two: bool, make: &dyn Fn(f64, f64) -> Phases, out: &mut Step1| {
-        if let Some(p) = build_refined(start, target, lim, x, y, two, true, lim.a_max, make) {
-            out.insert(p);
+    let mut cand2 = Profile::EMPTY;
+    let mut refined = |x: f64, y: f64, two: bool, make: &dyn Fn(f64, f64) -> Phases, out: &mut Step1| {
+        if build_refined_into(start, target, lim, (x, y, two), true, lim.a_max, make, &mut cand2) {
+            out.insert(&cand2);
         }
     };
     // Already at the target: the empty profile (checked only when start and target are close,

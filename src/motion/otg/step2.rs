@@ -11,7 +11,7 @@ use super::polys::{cruise, udud};
 use super::position::{DofLimits, Phases, build_refined, peak_range};
 use super::profile::{Profile, State};
 use super::roots::{MAX_ROOTS, Solver, roots_in};
-use super::step2_cruise::by_cruise_velocity;
+use super::step2_cruise::by_cruise_velocity_into;
 use super::step2_hold::with_free_holds;
 
 /// A valid profile of one DOF with duration `t_s` (None when no family has one): the cruise
@@ -19,14 +19,37 @@ use super::step2_hold::with_free_holds;
 /// family by its polynomial, and last the profiles with holds at free accelerations
 /// (`step2_hold`) for the durations no family reaches.
 pub fn fixed_duration(start: State, target: State, lim: &DofLimits, t_s: f64) -> Option<Profile> {
+    let mut prof = Profile::EMPTY;
+    fixed_duration_into(start, target, lim, t_s, &mut prof).then_some(prof)
+}
+
+/// `fixed_duration` into `prof` (written in place on the common path); false when no family
+/// has a profile.
+pub fn fixed_duration_into(
+    start: State,
+    target: State,
+    lim: &DofLimits,
+    t_s: f64,
+    prof: &mut Profile,
+) -> bool {
     if !(t_s.is_finite() && t_s >= 0.0) {
-        return None;
+        return false;
     }
-    direction_order(start, target, lim, t_s)
+    if direction_order(start, target, lim, t_s)
         .into_iter()
-        .find_map(|(s1, s2)| by_cruise_velocity(start, target, lim, t_s, s1, s2))
-        .or_else(|| fixed_duration_with(start, target, lim, t_s, roots_in))
+        .any(|dirs| by_cruise_velocity_into(start, target, lim, t_s, dirs, prof))
+    {
+        return true;
+    }
+    match fixed_duration_with(start, target, lim, t_s, roots_in)
         .or_else(|| with_free_holds(start, target, lim, t_s))
+    {
+        Some(p) => {
+            *prof = p;
+            true
+        }
+        None => false,
+    }
 }
 
 /// Whether a step-2 candidate takes the prescribed duration `t_s` (to 1e-9 relative).

@@ -10,7 +10,7 @@
 //! `step2` decides, so this path can only make step 2 faster, never miss a profile it found.
 
 use super::bracket::regula_falsi;
-use super::position::{DofLimits, Phases, build_refined};
+use super::position::{DofLimits, Phases, build_refined_into};
 use super::profile::{Profile, State};
 use super::step2::lasts;
 
@@ -143,6 +143,19 @@ pub fn by_cruise_velocity(
     s1: f64,
     s2: f64,
 ) -> Option<Profile> {
+    let mut prof = Profile::EMPTY;
+    by_cruise_velocity_into(start, target, lim, t_s, (s1, s2), &mut prof).then_some(prof)
+}
+
+/// `by_cruise_velocity` into `prof` (directions `(s1, s2)`); false when none was found.
+pub fn by_cruise_velocity_into(
+    start: State,
+    target: State,
+    lim: &DofLimits,
+    t_s: f64,
+    (s1, s2): (f64, f64),
+    prof: &mut Profile,
+) -> bool {
     let (v0, a0, vf, af) = (start.v, start.a, target.v, target.a);
     let dp = target.p - start.p;
     let jm = lim.j_max;
@@ -167,7 +180,7 @@ pub fn by_cruise_velocity(
         lo = lo.max(b2)
     }
     if lo > hi || !(lo.is_finite() && hi.is_finite()) {
-        return None;
+        return false;
     }
     // Sample points: uniform, plus the hold thresholds (where g's second derivative jumps).
     let amax2 = lim.a_max * lim.a_max;
@@ -201,13 +214,13 @@ pub fn by_cruise_velocity(
         if (ga <= 0.0) != (gb <= 0.0) && (ca >= 0.0 || cb >= 0.0) {
             let tol = 1e-12 * (dp.abs() + (ua.abs() + ub.abs()) * t_s);
             let u = regula_falsi(|u| h.g(&k, u, t_s, dp).0, ua, ub, ga, gb, tol);
-            if let Some(p) = build_refined(start, target, lim, u, 0.0, false, false, lim.v_max, &make)
-                && lasts(&p, t_s)
+            if build_refined_into(start, target, lim, (u, 0.0, false), false, lim.v_max, &make, prof)
+                && lasts(prof, t_s)
             {
-                return Some(p);
+                return true;
             }
         }
         (ua, ga, ca) = (ub, gb, cb);
     }
-    None
+    false
 }

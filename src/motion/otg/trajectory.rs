@@ -228,15 +228,26 @@ impl DofPlan {
             self.join_into(p, out);
             return true;
         }
+        let (start, target, lim) = (self.start, self.target, &self.lim);
+        if interface == Interface::Position && self.brake.len == 0 {
+            // Nothing to join: step 2 writes the profile in place (the common case).
+            if step2::fixed_duration_into(start, target, lim, tm, out) {
+                return true;
+            }
+            return match step2::fixed_duration_with(start, target, lim, tm, roots_in_isolated) {
+                Some(m) => {
+                    self.join_into(&m, out);
+                    true
+                }
+                None => false,
+            };
+        }
         let main = match interface {
             // The closed-form solver first; where it misses (ill-conditioned polynomials of
             // extreme limits), pure isolation, which the previous version used throughout.
-            Interface::Position => {
-                step2::fixed_duration(self.start, self.target, &self.lim, tm).or_else(|| {
-                    step2::fixed_duration_with(self.start, self.target, &self.lim, tm, roots_in_isolated)
-                })
-            }
-            Interface::Velocity => velocity::solve(self.start, self.target, &self.lim, tm),
+            Interface::Position => step2::fixed_duration(start, target, lim, tm)
+                .or_else(|| step2::fixed_duration_with(start, target, lim, tm, roots_in_isolated)),
+            Interface::Velocity => velocity::solve(start, target, lim, tm),
         };
         main.map(|m| self.join_into(&m, out)).is_some()
     }
