@@ -74,18 +74,18 @@ impl Halves {
         let (j1, j2) = (self.s1 * self.j, self.s2 * self.j);
         let amax2 = self.a_max * self.a_max;
         // Half 1: jerk j1 for ta to the peak x, hold h at x, jerk -j1 for tb to (u, 0).
-        // Both cases computed and one selected: which half holds changes along the search,
-        // and a branch on it was mispredicted about once per call.
+        // Without branches on whether a half holds (that changes along the search, and the
+        // branch was mispredicted about once per call): the peak is sqrt(r) clamped to the
+        // limit (sqrt(a_max^2) is a_max exactly), and the hold is the formula's positive part
+        // (zero at the threshold, negative below it).
         let r1 = j1 * (u - self.v0) + 0.5 * self.a0 * self.a0;
-        let hold1 = r1 > amax2;
-        let x = if hold1 { self.s1 * self.a_max } else { self.s1 * r1.max(0.0).sqrt() };
-        let h = if hold1 { (u - self.v0 - k.dv_hold1) * k.inv_am1 } else { 0.0 };
+        let x = self.s1 * r1.max(0.0).min(amax2).sqrt();
+        let h = positive((u - self.v0 - k.dv_hold1) * k.inv_am1);
         let (ta, tb) = ((x - self.a0) * k.inv_j1, x * k.inv_j1);
         // Half 2 from (u, 0): jerk j2 for tc to the peak y, hold h2, jerk -j2 for td to af.
         let r2 = j2 * (self.vf - u) + 0.5 * self.af * self.af;
-        let hold2 = r2 > amax2;
-        let y = if hold2 { self.s2 * self.a_max } else { self.s2 * r2.max(0.0).sqrt() };
-        let h2 = if hold2 { (self.vf - u - k.dv_hold2) * k.inv_am2 } else { 0.0 };
+        let y = self.s2 * r2.max(0.0).min(amax2).sqrt();
+        let h2 = positive((self.vf - u - k.dv_hold2) * k.inv_am2);
         let (tc, td) = (y * k.inv_j2, (y - self.af) * k.inv_j2);
         let cruise = t_s - (ta + h + tb + tc + h2 + td);
         let va = self.v0 + ta * (self.a0 + 0.5 * ta * j1);
@@ -118,6 +118,12 @@ impl Halves {
             dv_hold2: 0.5 * (two_amax2 - self.af * self.af) * inv_j2,
         }
     }
+}
+
+/// max(t, 0) as a select (no NaN handling needed: g is evaluated on finite u).
+#[inline]
+fn positive(t: f64) -> f64 {
+    if t > 0.0 { t } else { 0.0 }
 }
 
 /// Per-call constants of `Halves::g`: reciprocals and the velocity changes of the jerk phases
