@@ -412,17 +412,23 @@ fn step1_families(
                         (-am, (vm - vf + (af * af - 2.0 * am * am) / (2.0 * j)) / am)
                     }
                 };
-                let mut ph = [
-                    (j, (x - a0) / j),
-                    (0.0, h1),
-                    (-j, x / j),
-                    (0.0, 0.0),
-                    (-j, -y / j),
-                    (0.0, h2),
-                    (j, (af - y) / j),
-                ];
-                let s = ph.iter().fold(start, |s, &(jj, t)| s.advance(jj, t.max(0.0)));
-                ph[3].1 = (target.p - s.p) / vm;
+                let (ta, tb, tc, td) = ((x - a0) / j, x / j, -y / j, (af - y) / j);
+                // Distance of the two halves in closed form (only the position is needed; a
+                // wrong-signed phase rejects the candidate in `build` anyway), the cruise
+                // covers the rest.
+                let j6 = j / 6.0;
+                let va = v0 + ta * (a0 + 0.5 * ta * j);
+                let vh = va + x * h1;
+                let vc = vm - 0.5 * tc * tc * j;
+                let vh2 = vc + y * h2;
+                let halves = ta * (v0 + ta * (0.5 * a0 + ta * j6))
+                    + h1 * (va + 0.5 * h1 * x)
+                    + tb * (vh + tb * (0.5 * x - tb * j6))
+                    + tc * (vm - tc * tc * j6)
+                    + h2 * (vc + 0.5 * h2 * y)
+                    + td * (vh2 + td * (0.5 * y + td * j6));
+                let ph =
+                    [(j, ta), (0.0, h1), (-j, tb), (0.0, (dp - halves) / vm), (-j, tc), (0.0, h2), (j, td)];
                 let before = out.len;
                 try_build(&ph, out);
                 // A valid profile cruising at v_max in this direction leaves no other profile
