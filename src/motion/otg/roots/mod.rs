@@ -22,8 +22,8 @@ pub type Solver = fn(&[f64; 7], f64, f64, &mut [f64; MAX_ROOTS]) -> usize;
 #[inline]
 fn scaled(c: &[f64; 7], lo: f64, hi: f64) -> Option<([f64; 7], usize, f64)> {
     let s = if -lo > hi { -lo } else { hi };
-    // Written with plain comparisons (NaN fails them): the NaN-aware `f64::max` cost a
-    // fifth of a call that the exclusion test then rejects.
+    // Plain comparisons instead of the NaN-aware `f64::max` (which cost a fifth of a call
+    // that the exclusion test then rejects); a NaN bound or coefficient is skipped the same.
     if !(s > 0.0 && s < f64::INFINITY && lo <= hi) {
         return None;
     }
@@ -38,7 +38,7 @@ fn scaled(c: &[f64; 7], lo: f64, hi: f64) -> Option<([f64; 7], usize, f64)> {
             big = m;
         }
     }
-    if !(big > 0.0 && big < f64::INFINITY) || d.iter().any(|dk| dk.is_nan()) {
+    if !(big > 0.0 && big < f64::INFINITY) {
         return None;
     }
     let mut n = 6;
