@@ -382,8 +382,11 @@ fn step1_families(
     if close(start.p, target.p) && close(v0, vf) && close(a0, af) {
         try_build(&[(0.0, 0.0); 7], out);
     }
+    // Reciprocals once: the per-direction conditions below would take ten divisions each.
+    let (inv_j, inv_a) = (1.0 / lim.j_max, 1.0 / amax);
     for dir in [1.0, -1.0] {
         let j = dir * lim.j_max;
+        let (inv_jd, inv_am) = (dir * inv_j, dir * inv_a);
         let am = dir * amax;
         let vm = dir * lim.v_max;
         // Velocity limit reached: (v0, a0) -> (vm, 0), cruise, (vm, 0) -> target, each half a
@@ -401,7 +404,7 @@ fn step1_families(
                     if x.abs() <= amax {
                         (x, 0.0)
                     } else {
-                        (am, (vm - v0 - (2.0 * am * am - a0 * a0) / (2.0 * j)) / am)
+                        (am, (vm - v0 - (2.0 * am * am - a0 * a0) * 0.5 * inv_jd) * inv_am)
                     }
                 };
                 let (y, h2) = {
@@ -409,10 +412,10 @@ fn step1_families(
                     if y.abs() <= amax {
                         (y, 0.0)
                     } else {
-                        (-am, (vm - vf + (af * af - 2.0 * am * am) / (2.0 * j)) / am)
+                        (-am, (vm - vf + (af * af - 2.0 * am * am) * 0.5 * inv_jd) * inv_am)
                     }
                 };
-                let (ta, tb, tc, td) = ((x - a0) / j, x / j, -y / j, (af - y) / j);
+                let (ta, tb, tc, td) = ((x - a0) * inv_jd, x * inv_jd, -y * inv_jd, (af - y) * inv_jd);
                 // Distance of the two halves in closed form (only the position is needed; a
                 // wrong-signed phase rejects the candidate in `build` anyway), the cruise
                 // covers the rest.
@@ -496,8 +499,8 @@ fn step1_families(
         // The margins (1e-6 relative) only keep rounding from rejecting a boundary case.
         let k_tol = 1e-6 * (amax * amax + a0 * a0 + af * af + lim.j_max * (v0.abs() + vf.abs() + lim.v_max));
         let v_tol = 1e-6 * lim.v_max + 1e-9;
-        let reach_up = dir * v0 + (amax * amax - a0 * a0) / (2.0 * lim.j_max) <= lim.v_max + v_tol;
-        let reach_down = dir * vf + (amax * amax - af * af) / (2.0 * lim.j_max) <= lim.v_max + v_tol;
+        let reach_up = dir * v0 + (amax * amax - a0 * a0) * 0.5 * inv_j <= lim.v_max + v_tol;
+        let reach_down = dir * vf + (amax * amax - af * af) * 0.5 * inv_j <= lim.v_max + v_tol;
         // First acceleration limit reached: a1 = am with a hold; x = a2.
         // The last phase (j, (af - x) / j) needs dir (af - x) >= 0.
         let (lo, hi) = peak_range(-dir, af, amax);
@@ -542,9 +545,9 @@ fn step1_families(
             refined(x, 0.0, false, &make, out);
         }
         // Both acceleration limits reached: x = h2, h1 = x + c (quadratic).
-        let cc = (a0 * a0 - af * af + 2.0 * j * (vf - v0)) / (2.0 * am * j);
+        let cc = (a0 * a0 - af * af + 2.0 * j * (vf - v0)) * 0.5 * inv_am * inv_jd;
         // A hold at ±a_max for h changes the velocity by a_max h, at most 2 v_max.
-        let hi = 2.0 * lim.v_max / amax * (1.0 + 1e-9);
+        let hi = 2.0 * lim.v_max * inv_a * (1.0 + 1e-9);
         let (lo, hi) = if exhaustive {
             (-1e-9 * hi, hi)
         } else {
@@ -553,7 +556,7 @@ fn step1_families(
             // h1 <= h1_max. Up to 1 µs below zero is tolerated, as a clamped hold of that
             // length changes the final velocity by a_max * 1e-6, which no tolerance accepts
             // (the rounding floor reaches it only for durations of ~1e8 s).
-            let h1_max = (vm - v0 - (2.0 * am * am - a0 * a0) / (2.0 * j)) / am;
+            let h1_max = (vm - v0 - (2.0 * am * am - a0 * a0) * 0.5 * inv_jd) * inv_am;
             let slack = 1e-6 + 1e-9 * hi;
             ((-cc).max(0.0) - slack, hi.min(h1_max - cc + slack))
         };

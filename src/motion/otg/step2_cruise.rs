@@ -36,31 +36,36 @@ impl Halves {
     /// takes the rest, possibly negative: then `build` rejects the candidate).
     fn phases(&self, u: f64, t_s: f64) -> Phases {
         let (j1, j2) = (self.s1 * self.j, self.s2 * self.j);
+        // Two divisions instead of eight.
+        let (inv_j, inv_a) = (1.0 / self.j, 1.0 / self.a_max);
+        let (inv_j1, inv_j2) = (self.s1 * inv_j, self.s2 * inv_j);
         let amax2 = self.a_max * self.a_max;
         let mut ph = [(0.0, 0.0); 7];
         // Half 1: peak x with x^2 = j1 (u - v0) + a0^2 / 2, or a hold at s1 a_max.
         let r1 = j1 * (u - self.v0) + 0.5 * self.a0 * self.a0;
         if r1 <= amax2 {
             let x = self.s1 * r1.max(0.0).sqrt();
-            ph[0] = (j1, (x - self.a0) / j1);
-            ph[2] = (-j1, x / j1);
+            ph[0] = (j1, (x - self.a0) * inv_j1);
+            ph[2] = (-j1, x * inv_j1);
         } else {
             let am = self.s1 * self.a_max;
-            ph[0] = (j1, (am - self.a0) / j1);
-            ph[1] = (0.0, (u - self.v0 - (2.0 * am * am - self.a0 * self.a0) / (2.0 * j1)) / am);
-            ph[2] = (-j1, am / j1);
+            ph[0] = (j1, (am - self.a0) * inv_j1);
+            ph[1] =
+                (0.0, (u - self.v0 - (2.0 * am * am - self.a0 * self.a0) * 0.5 * inv_j1) * self.s1 * inv_a);
+            ph[2] = (-j1, am * inv_j1);
         }
         // Half 2: peak y with y^2 = j2 (vf - u) + af^2 / 2, or a hold at s2 a_max.
         let r2 = j2 * (self.vf - u) + 0.5 * self.af * self.af;
         if r2 <= amax2 {
             let y = self.s2 * r2.max(0.0).sqrt();
-            ph[4] = (j2, y / j2);
-            ph[6] = (-j2, (y - self.af) / j2);
+            ph[4] = (j2, y * inv_j2);
+            ph[6] = (-j2, (y - self.af) * inv_j2);
         } else {
             let am = self.s2 * self.a_max;
-            ph[4] = (j2, am / j2);
-            ph[5] = (0.0, (self.vf - u - (2.0 * am * am - self.af * self.af) / (2.0 * j2)) / am);
-            ph[6] = (-j2, (am - self.af) / j2);
+            ph[4] = (j2, am * inv_j2);
+            ph[5] =
+                (0.0, (self.vf - u - (2.0 * am * am - self.af * self.af) * 0.5 * inv_j2) * self.s2 * inv_a);
+            ph[6] = (-j2, (am - self.af) * inv_j2);
         }
         let halves: f64 = ph.iter().map(|p| p.1).sum();
         ph[3] = (0.0, t_s - halves);
