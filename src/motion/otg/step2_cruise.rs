@@ -10,7 +10,7 @@
 //! `step2` decides, so this path can only make step 2 faster, never miss a profile it found.
 
 use super::bracket::regula_falsi;
-use super::position::{DofLimits, Phases, build_refined_into};
+use super::position::{DofLimits, Phases, build_refined_into, integrate};
 use super::profile::{Profile, State};
 use super::step2::lasts;
 
@@ -107,6 +107,12 @@ impl Halves {
         (p - dp, cruise)
     }
 
+    /// `g` by integrating the phases the build uses (for long cruises, see `LONG_CRUISE`).
+    fn g_integrated(&self, u: f64, t_s: f64, dp: f64) -> (f64, f64) {
+        let ph = self.phases(u, t_s);
+        (integrate(State::new(0.0, self.v0, self.a0), &ph).p - dp, ph.0[3].1)
+    }
+
     /// The constants of `g` for these halves, from 1 / j_max and 1 / a_max.
     fn speed(&self, inv_j: f64, inv_a: f64) -> Speed {
         let (inv_j1, inv_j2) = (self.s1 * inv_j, self.s2 * inv_j);
@@ -124,6 +130,14 @@ impl Halves {
         }
     }
 }
+
+/// Above this T^2 a_max (m) a cruise shows the halves' rounding: the closed-form g idealises
+/// the cruise as starting at exactly (u, 0), the built profile starts it with a residual
+/// acceleration of ~1 ulp of a_max, which drifts by that times T^2 / 2 (1e-6 m after 2e4 s,
+/// within `fit`'s rounding floor but 1e3 times what the integrated g reaches). So above it g
+/// integrates the phases as the build does, and its root absorbs the drift. Below it the
+/// drift stays under 1e-10 m.
+const LONG_CRUISE: f64 = 1e5;
 
 /// max(t, 0) as a select (no NaN handling needed: g is evaluated on finite u).
 #[inline]
@@ -216,22 +230,52 @@ pub fn by_cruise_velocity_into(
         }
     }
     let us = &us[..n];
-    let make = |u: f64, _: f64| h.phases(u, t_s);
     let k = h.speed(inv_j, 1.0 / lim.a_max);
-    let (mut ua, (mut ga, mut ca)) = (us[0], h.g(&k, us[0], t_s, dp));
-    for &ub in &us[1..] {
-        let (gb, cb) = h.g(&k, ub, t_s, dp);
-        // A root with a cruise needs the cruise time non-negative at one end at least.
-        if (ga <= 0.0) != (gb <= 0.0) && (ca >= 0.0 || cb >= 0.0) {
-            let tol = 1e-12 * (dp.abs() + (ua.abs() + ub.abs()) * t_s);
-            let u = regula_falsi(|u| h.g(&k, u, t_s, dp).0, ua, ub, ga, gb, tol);
-            if build_refined_into(start, target, lim, (u, 0.0, false), false, lim.v_max, &make, prof)
-                && lasts(prof, t_s)
-            {
-                return true;
-            }
-        }
-        (ua, ga, ca) = (ub, gb, cb);
+    let search = Search { start, target, lim, t_s, halves: &h };
+    if t_s * t_s * lim.a_max > LONG_CRUISE {
+        search.run(us, |u| h.g_integrated(u, t_s, dp), prof)
+    } else {
+        search.run(us, |u| h.g(&k, u, t_s, dp), prof)
     }
-    false
+}
+
+/// The sign-change scan and root solve of `by_cruise_velocity_into`, for either g.
+struct Search<'a> {
+    start: State,
+    target: State,
+    lim: &'a DofLimits,
+    t_s: f64,
+    halves: &'a Halves,
+}
+
+impl Search<'_> {
+    fn run(&self, us: &[f64], g: impl Fn(f64) -> (f64, f64), prof: &mut Profile) -> bool {
+        let (t_s, lim, h) = (self.t_s, self.lim, self.halves);
+        let dp = self.target.p - self.start.p;
+        let make = |u: f64, _: f64| h.phases(u, t_s);
+        let (mut ua, (mut ga, mut ca)) = (us[0], g(us[0]));
+        for &ub in &us[1..] {
+            let (gb, cb) = g(ub);
+            // A root with a cruise needs the cruise time non-negative at one end at least.
+            if (ga <= 0.0) != (gb <= 0.0) && (ca >= 0.0 || cb >= 0.0) {
+                let tol = 1e-12 * (dp.abs() + (ua.abs() + ub.abs()) * t_s);
+                let u = regula_falsi(|u| g(u).0, ua, ub, ga, gb, tol);
+                if build_refined_into(
+                    self.start,
+                    self.target,
+                    lim,
+                    (u, 0.0, false),
+                    false,
+                    lim.v_max,
+                    &make,
+                    prof,
+                ) && lasts(prof, t_s)
+                {
+                    return true;
+                }
+            }
+            (ua, ga, ca) = (ub, gb, cb);
+        }
+        false
+    }
 }
