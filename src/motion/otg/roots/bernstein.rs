@@ -92,13 +92,7 @@ mod tests {
 
     #[test]
     fn never_excludes_an_interval_with_a_root_or_a_near_zero() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rnd = super::super::uniform_pm1(0x2545_f491_4f6c_dd1d);
         let mut excluded = 0;
         for case in 0..200_000 {
             let n = 1 + case % 6;

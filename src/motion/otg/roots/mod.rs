@@ -140,6 +140,18 @@ mod tests {
     }
 }
 
+/// Uniform numbers in [-1, 1) from a xorshift generator (the randomized solver tests).
+#[cfg(test)]
+fn uniform_pm1(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
+
 #[cfg(test)]
 mod cross_check {
     use super::*;
@@ -158,13 +170,7 @@ mod cross_check {
 
     #[test]
     fn closed_form_agrees_with_isolation_on_random_polynomials() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rnd = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rnd = uniform_pm1(0x9e37_79b9_7f4a_7c15);
         let (mut fast, mut reference) = ([0.0; MAX_ROOTS], [0.0; MAX_ROOTS]);
         for case in 0..40_000 {
             let deg = 3 + case % 4;
