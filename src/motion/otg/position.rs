@@ -142,8 +142,7 @@ fn build_fit(
 /// Phases of a family as a function of its one or two unknowns.
 pub type Phases = ([(f64, f64); 7], usize);
 
-/// End state of a family's phases from `start` (negative durations clamped), unchecked.
-pub(super) fn integrate(start: State, ph: &Phases) -> State {
+fn integrate(start: State, ph: &Phases) -> State {
     ph.0[..ph.1].iter().fold(start, |s, &(j, t)| s.advance(j, t.max(0.0)))
 }
 

@@ -10,7 +10,7 @@
 //! `step2` decides, so this path can only make step 2 faster, never miss a profile it found.
 
 use super::bracket::regula_falsi;
-use super::position::{DofLimits, Phases, build_refined_into, integrate};
+use super::position::{DofLimits, Phases, build_refined_into};
 use super::profile::{Profile, State};
 use super::step2::lasts;
 
@@ -107,10 +107,13 @@ impl Halves {
         (p - dp, cruise)
     }
 
-    /// `g` by integrating the phases the build uses (for long cruises, see `LONG_CRUISE`).
+    /// `g` by integrating the phases the build uses (for long cruises, see `LONG_CRUISE`);
+    /// negative durations are integrated as they are, which keeps g continuous where a
+    /// candidate's cruise would be negative.
     fn g_integrated(&self, u: f64, t_s: f64, dp: f64) -> (f64, f64) {
-        let ph = self.phases(u, t_s);
-        (integrate(State::new(0.0, self.v0, self.a0), &ph).p - dp, ph.0[3].1)
+        let (ph, n) = self.phases(u, t_s);
+        let s = ph[..n].iter().fold(State::new(0.0, self.v0, self.a0), |s, &(j, t)| s.advance(j, t));
+        (s.p - dp, ph[3].1)
     }
 
     /// The constants of `g` for these halves, from 1 / j_max and 1 / a_max.
