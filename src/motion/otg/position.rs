@@ -33,15 +33,9 @@ const TOL_LIM: f64 = 5e-10;
 /// end closer than a few ulps of L (with v_max = 1e3, a_max = 1e-3 the path is ~1e9 m and
 /// the absolute 1e-8 is below one ulp), and an acceleration known to one ulp of a_peak drifts
 /// by ulp * T^2 / 2 over a cruise of T (T ~ 1e5 s when one DOF with tiny limits forces the
-/// others to stretch). `vm`, `am` are the profile's peaks. Returns the (position, velocity)
-/// floors.
-pub fn rounding_floor(prof: &Profile, target: State, vm: f64, am: f64) -> (f64, f64) {
-    rounding_floor_over(prof.start, target, prof.duration_s(), vm, am)
-}
-
-/// `rounding_floor` of a profile from `start` lasting `t` seconds.
-#[inline]
-fn rounding_floor_over(start: State, target: State, t: f64, vm: f64, am: f64) -> (f64, f64) {
+/// others to stretch). For a profile from `start` lasting `t` s with peaks `vm`, `am`; returns the
+/// (position, velocity) floors.
+pub fn rounding_floor(start: State, target: State, t: f64, vm: f64, am: f64) -> (f64, f64) {
     let path_p = start.p.abs() + target.p.abs() + vm * t + 0.5 * am * t * t;
     let path_v = start.v.abs() + target.v.abs() + am * t;
     (16.0 * f64::EPSILON * path_p, 16.0 * f64::EPSILON * path_v)
@@ -67,7 +61,7 @@ pub fn fit(prof: &Profile, target: State, lim: &DofLimits) -> Fit {
     if vm > lim.v_max * (1.0 + 1e-6) + TOL_LIM || am > lim.a_max * (1.0 + 1e-6) + TOL_LIM {
         return Fit::OverLimits;
     }
-    let (fp, fv) = rounding_floor_over(prof.start, target, duration_s, vm, am);
+    let (fp, fv) = rounding_floor(prof.start, target, duration_s, vm, am);
     if vm <= lim.v_max + TOL_LIM
         && am <= lim.a_max + TOL_LIM
         && (e.v - target.v).abs() <= TOL_V.max(fv)
@@ -84,28 +78,16 @@ pub fn valid(prof: &Profile, target: State, lim: &DofLimits) -> bool {
     fit(prof, target, lim) == Fit::Valid
 }
 
-/// Builds a profile from (jerk, duration) phases (a family's seven, unused ones (0, 0)):
-/// durations slightly below zero from rounding are clamped, clearly negative or non-finite
-/// ones reject the candidate; the result must be valid. With `polish` (free duration, step 1)
-/// the last zero-jerk phase is Newton-polished on the final position when only that is off;
-/// step 2 must keep the duration and polishes the family unknown instead.
-pub fn build(
-    start: State,
-    target: State,
-    lim: &DofLimits,
-    phases: &[(f64, f64); 7],
-    polish: bool,
-) -> Option<Profile> {
-    let mut prof = Profile::EMPTY;
-    (build_fit(start, target, lim, phases, polish, &mut prof) == Fit::Valid).then_some(prof)
-}
-
-/// `build` into `prof`, with the reason of a rejection (a negative phase counts as `EndOff`:
-/// the caller decides from the durations whether polishing can help). Candidates are built in
-/// place: a profile is 224 bytes, and returning it through each layer cost a copy a layer.
-/// The loops run over all seven phases without data-dependent branches: every candidate of
-/// steps 1 and 2 passes here, and a varying phase count cost more in mispredicted branches
-/// than the empty phases cost.
+/// Builds a profile from (jerk, duration) phases (a family's seven, unused ones (0, 0)) into
+/// `prof` and says how it meets its target and limits: durations slightly below zero from
+/// rounding are clamped, clearly negative or non-finite ones reject the candidate (as
+/// `EndOff`: the caller decides from the durations whether polishing can help). With `polish`
+/// (free duration, step 1) the last zero-jerk phase is Newton-polished on the final position
+/// when only that is off; step 2 must keep the duration and polishes the family unknown
+/// instead. Candidates are built in place: a profile is 224 bytes, and returning it through
+/// each layer cost a copy a layer. The loops run over all seven phases without data-dependent
+/// branches: every candidate of steps 1 and 2 passes here, and a varying phase count cost more
+/// in mispredicted branches than the empty phases cost.
 fn build_fit(
     start: State,
     target: State,
@@ -146,7 +128,7 @@ fn integrate(start: State, ph: &Phases) -> State {
     ph.0[..ph.1].iter().fold(start, |s, &(j, t)| s.advance(j, t.max(0.0)))
 }
 
-/// `build` after polishing the unknowns (x, y) by Newton on the final position (and velocity
+/// `build_fit` after polishing the unknowns (x, y) by Newton on the final position (and velocity
 /// when `two`) with a finite-difference Jacobian: the polynomial roots are exact only to the
 /// conditioning of the eliminated polynomial (worst for the degree-6 cruise family), the
 /// physical residual is what the tolerance is about.
@@ -417,7 +399,7 @@ fn step1_families(
                 };
                 let (ta, tb, tc, td) = ((x - a0) * inv_jd, x * inv_jd, -y * inv_jd, (af - y) * inv_jd);
                 // Distance of the two halves in closed form (only the position is needed; a
-                // wrong-signed phase rejects the candidate in `build` anyway), the cruise
+                // wrong-signed phase rejects the candidate in `build_fit` anyway), the cruise
                 // covers the rest.
                 let j6 = j / 6.0;
                 let va = v0 + ta * (a0 + 0.5 * ta * j);

@@ -76,9 +76,19 @@ impl Profile {
         true
     }
 
-    /// Append all phases of `other` (whose start is assumed to be this profile's end).
-    pub fn extend(&mut self, other: &Profile) -> bool {
-        other.phases().iter().all(|ph| self.push(ph.jerk, ph.duration_s))
+    /// Put `head` (whose end is assumed to be this profile's start) in front: the result
+    /// starts at `head`'s start. Phases beyond the capacity are dropped.
+    pub fn prepend(&mut self, head: &Profile) {
+        let n = head.len;
+        if n == 0 {
+            self.start = head.start;
+            return;
+        }
+        let m = self.len.min(MAX_PHASES - n);
+        self.phases.copy_within(..m, n);
+        self.phases[..n].copy_from_slice(head.phases());
+        self.len = n + m;
+        self.start = head.start;
     }
 
     pub fn phases(&self) -> &[Phase] {
@@ -116,14 +126,8 @@ impl Profile {
     /// Largest |v| and |a| reached over the profile (checked at phase ends and at the
     /// velocity extrema inside phases, where a = 0).
     pub fn peak_va(&self) -> (f64, f64) {
-        let (vm, am, _) = self.peak_va_end();
-        (vm, am)
-    }
-
-    /// `peak_va` and the end state in one pass.
-    pub fn peak_va_end(&self) -> (f64, f64, State) {
         let sw = self.sweep();
-        (sw.v_peak, sw.a_peak, sw.end)
+        (sw.v_peak, sw.a_peak)
     }
 
     /// One integration over the phases: peaks of |v| and |a|, end state and duration (what

@@ -5,7 +5,7 @@
 //! acceleration limit) and (ii) the UDUD profiles without cruise (no hold, or a hold in the
 //! first or the last acceleration phase). Each family is one polynomial in one unknown
 //! (`polys::cruise`, `polys::udud`), solved in closed form by `roots_in` and then checked by
-//! integration (`position::build`).
+//! integration (`position::build_refined`).
 
 use super::polys::{cruise, udud};
 use super::position::{DofLimits, Phases, build_refined, peak_range};

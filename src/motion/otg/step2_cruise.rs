@@ -33,7 +33,7 @@ struct Halves {
 
 impl Halves {
     /// Phases of the profile with cruise velocity u and total duration `t_s` (the cruise
-    /// takes the rest, possibly negative: then `build` rejects the candidate).
+    /// takes the rest, possibly negative: then `build_fit` rejects the candidate).
     fn phases(&self, u: f64, t_s: f64) -> Phases {
         let (j1, j2) = (self.s1 * self.j, self.s2 * self.j);
         // Two divisions instead of eight.

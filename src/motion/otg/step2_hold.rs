@@ -49,7 +49,7 @@ struct Holds {
 }
 
 impl Holds {
-    /// Phases for the hold acceleration a1 (durations possibly negative: `build` rejects
+    /// Phases for the hold acceleration a1 (durations possibly negative: `build_fit` rejects
     /// those; NaN where the template has no profile for this a1).
     fn phases(&self, a1: f64) -> Phases {
         let (a0, af, j, t_s) = (self.start.a, self.af, self.j, self.t_s);

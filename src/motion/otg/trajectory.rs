@@ -229,37 +229,29 @@ impl DofPlan {
             return true;
         }
         let (start, target, lim) = (self.start, self.target, &self.lim);
-        if interface == Interface::Position && self.brake.len == 0 {
-            // Nothing to join: step 2 writes the profile in place (the common case).
-            if step2::fixed_duration_into(start, target, lim, tm, out) {
-                return true;
-            }
-            return match step2::fixed_duration_with(start, target, lim, tm, roots_in_isolated) {
-                Some(m) => {
-                    self.join_into(&m, out);
-                    true
-                }
-                None => false,
-            };
-        }
-        let main = match interface {
+        // Step 2 writes the main profile into `out` in place (no copy on the common path),
+        // then the braking prefix goes in front of it.
+        let found = match interface {
             // The closed-form solver first; where it misses (ill-conditioned polynomials of
             // extreme limits), pure isolation, which the previous version used throughout.
-            Interface::Position => step2::fixed_duration(start, target, lim, tm)
-                .or_else(|| step2::fixed_duration_with(start, target, lim, tm, roots_in_isolated)),
-            Interface::Velocity => velocity::solve(start, target, lim, tm),
+            Interface::Position => {
+                step2::fixed_duration_into(start, target, lim, tm, out)
+                    || step2::fixed_duration_with(start, target, lim, tm, roots_in_isolated)
+                        .map(|m| *out = m)
+                        .is_some()
+            }
+            Interface::Velocity => velocity::solve(start, target, lim, tm).map(|m| *out = m).is_some(),
         };
-        main.map(|m| self.join_into(&m, out)).is_some()
+        if found {
+            out.prepend(&self.brake);
+        }
+        found
     }
 
-    /// The braking prefix followed by `main`, written into `out` (only the phases in use are
-    /// copied: a profile holds twelve).
+    /// The braking prefix followed by `main`, written into `out`.
     fn join_into(&self, main: &Profile, out: &mut Profile) {
-        let n = self.brake.len;
-        out.start = self.brake.start;
-        out.phases[..n].copy_from_slice(self.brake.phases());
-        out.len = n;
-        out.extend(main);
+        *out = *main;
+        out.prepend(&self.brake);
     }
 }
 
