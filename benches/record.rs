@@ -28,6 +28,7 @@ fn replaying() -> (Servo, State, Setpoint) {
         ft_cycles: 1,
         tracking_max_rad: 1.0,
         tracking_reaction: Reaction::Warn,
+        tracking_lag_cycles: 0,
         stale_cycles: 1000,
         stale_reaction: Reaction::Stop,
     };

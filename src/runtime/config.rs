@@ -65,6 +65,10 @@ pub struct MonitorConfig {
     pub tracking_max_rad: f64,
     /// Reaction to a tracking error beyond the bound.
     pub tracking_reaction: Reaction,
+    /// The robot's following delay in servo cycles (`tracking_lag_ms` at the servo rate): a
+    /// measured position is compared with the closest of the setpoints from this many cycles
+    /// before the one its state names up to that one (0: only the named one).
+    pub tracking_lag_cycles: u32,
     /// Cycles without a new bridge state before it counts as stale.
     pub stale_cycles: u32,
     /// Reaction to a stale or silent bridge.
@@ -169,9 +173,16 @@ struct MonitorFile {
     ft_cycles: u32,
     tracking_max_rad: f64,
     tracking_reaction: Reaction,
+    #[serde(default)]
+    tracking_lag_ms: f64,
     stale_cycles: u32,
     stale_reaction: Reaction,
 }
+
+/// Largest `monitors.tracking_lag_ms`: far beyond any robot interface's delay.
+pub const MAX_TRACKING_LAG_MS: f64 = 100.0;
+/// Largest following delay in servo cycles (the servo keeps more setpoints than this).
+pub const MAX_TRACKING_LAG_CYCLES: u32 = 256;
 
 /// Reads and validates a daemon configuration file.
 pub fn load_daemon_config(file: &Path) -> Result<DaemonConfig, ConfigError> {
@@ -197,6 +208,18 @@ pub fn parse_daemon_config(file: &Path, text: &str) -> Result<DaemonConfig, Conf
     v.positive("monitors.tracking_max_rad", m.tracking_max_rad)?;
     // A bound beyond half a turn catches nothing: a typo must not switch the monitor off.
     v.in_range("monitors.tracking_max_rad", m.tracking_max_rad, 0.0, std::f64::consts::PI)?;
+    v.in_range("monitors.tracking_lag_ms", m.tracking_lag_ms, 0.0, MAX_TRACKING_LAG_MS)?;
+    let tracking_lag_cycles = (m.tracking_lag_ms * 1e-3 * s.rate_hz).round() as u32;
+    if tracking_lag_cycles > MAX_TRACKING_LAG_CYCLES {
+        return Err(v.error(
+            "monitors.tracking_lag_ms",
+            &format!(
+                "is {tracking_lag_cycles} servo cycles at {} Hz, more than the {MAX_TRACKING_LAG_CYCLES} kept",
+                s.rate_hz
+            ),
+            m.tracking_lag_ms,
+        ));
+    }
     if m.ft_cycles == 0 {
         return Err(v.error("monitors.ft_cycles", "must be >= 1", 0));
     }
@@ -249,6 +272,7 @@ pub fn parse_daemon_config(file: &Path, text: &str) -> Result<DaemonConfig, Conf
             ft_cycles: m.ft_cycles,
             tracking_max_rad: m.tracking_max_rad,
             tracking_reaction: m.tracking_reaction,
+            tracking_lag_cycles,
             stale_cycles: m.stale_cycles,
             stale_reaction: m.stale_reaction,
         },
@@ -270,6 +294,11 @@ mod tests {
         assert_eq!(c.robot_file, Path::new("config/robots/kr60.toml"));
         // Off in the shipped file; an absolute path stays as it is.
         assert!(!c.record.enabled);
+        // 12 ms at 1 kHz.
+        assert_eq!(c.monitors.tracking_lag_cycles, 12);
+        let without = GOOD.replace("tracking_lag_ms = 12.0", "");
+        let c = parse_daemon_config(Path::new("x.toml"), &without).unwrap();
+        assert_eq!(c.monitors.tracking_lag_cycles, 0, "optional, default 0");
         assert_eq!(c.record.path, Path::new("/var/log/orbitrig/cycles.csv"));
     }
 
@@ -284,6 +313,20 @@ mod tests {
         let bad = GOOD.replace("ring_capacity = 4096", "ring_capacity = 4");
         let e = parse_daemon_config(Path::new("x.toml"), &bad).unwrap_err().to_string();
         assert_eq!(e, "x.toml:record.ring_capacity: must be in [16, 1048576] (4)");
+        let bad = GOOD.replace("tracking_lag_ms = 12.0", "tracking_lag_ms = 250.0");
+        let e = parse_daemon_config(Path::new("x.toml"), &bad).unwrap_err().to_string();
+        assert_eq!(e, "x.toml:monitors.tracking_lag_ms: must be in [0, 100] (250)");
+        let bad = GOOD.replace("rate_hz = 1000.0", "rate_hz = 4000.0");
+        let e = parse_daemon_config(
+            Path::new("x.toml"),
+            &bad.replace("tracking_lag_ms = 12.0", "tracking_lag_ms = 80.0"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert_eq!(
+            e,
+            "x.toml:monitors.tracking_lag_ms: is 320 servo cycles at 4000 Hz, more than the 256 kept (80)"
+        );
         let bad = format!("{GOOD}\nsurprise = 1\n");
         let e = parse_daemon_config(Path::new("x.toml"), &bad).unwrap_err().to_string();
         assert!(e.contains("unknown field") && e.contains("surprise"), "{e}");

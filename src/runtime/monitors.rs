@@ -157,6 +157,7 @@ mod tests {
             ft_cycles: 3,
             tracking_max_rad: 0.01,
             tracking_reaction: Reaction::Stop,
+            tracking_lag_cycles: 0,
             stale_cycles: 5,
             stale_reaction: Reaction::Stop,
         }

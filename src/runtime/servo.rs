@@ -55,6 +55,8 @@ const EVENTS: usize = 32;
 /// Setpoints remembered for the states that acknowledge them (512 cycles: half a second
 /// at 1 kHz, far beyond any bridge's lag).
 const HISTORY: usize = 512;
+// The tracking monitor looks back over the robot's following delay in this history.
+const _: () = assert!(HISTORY > crate::runtime::config::MAX_TRACKING_LAG_CYCLES as usize);
 
 #[derive(Debug, Clone, Copy)]
 struct Applied {

@@ -67,6 +67,7 @@ pub(super) fn monitors(ft: Reaction, stale: Reaction) -> MonitorConfig {
         ft_cycles: 3,
         tracking_max_rad: 0.05,
         tracking_reaction: Reaction::Stop,
+        tracking_lag_cycles: 0,
         stale_cycles: 20,
         stale_reaction: stale,
     }

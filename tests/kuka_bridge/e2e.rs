@@ -1,25 +1,19 @@
 //! End to end: `orbitrig serve` replays Example 1 through `orbitrig-bridge-kuka` against the
 //! simulated KR C4 (`orbitrig sim-krc`) and the simulated Net F/T (`orbitrig sim-netft`, fed
 //! the simulated robot's motion). Real time (the simulators have no speed-up): about 70 s.
-//! Then the bridge is killed: the simulated KRC stops with its RSI timeout and the daemon
-//! sees a stale bridge.
+//! Then the bridge is killed: the simulated KRC stops with its RSI timeout (the faults with
+//! a daemon still running are in `sim_faults`).
 
 use std::net::SocketAddr;
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::Duration;
 
 use crate::support::*;
 
 fn orbitrig(args: &[&str]) -> Guard {
-    let child = Command::new(env!("CARGO_BIN_EXE_orbitrig"))
-        .current_dir(root())
-        .env("RUST_LOG", "warn")
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    Guard(Some(child))
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_orbitrig"));
+    cmd.current_dir(root()).env("RUST_LOG", "warn").args(args);
+    Guard::spawn("orbitrig", &mut cmd)
 }
 
 fn daemon_config(tag: &str) -> std::path::PathBuf {
@@ -33,7 +27,6 @@ fn daemon_config(tag: &str) -> std::path::PathBuf {
 }
 
 #[test]
-#[ignore = "not working yet: in its one run the daemon exited within 3 s without replaying and sim-krc counted 20 IPOC mismatches at start-up (KRC started before the bridge was ready); undiagnosed"]
 fn example1_replays_through_the_kuka_bridge_and_both_simulators() {
     let prefix = prefix("e2e");
     let port = |_| format!("127.0.0.1:{}", free_port());
@@ -42,6 +35,7 @@ fn example1_replays_through_the_kuka_bridge_and_both_simulators() {
     let config = bridge_config("e2e", &[]);
     let netft = orbitrig(&["sim-netft", "--listen", &ft, "--motion-listen", &motion]);
     let bridge = spawn_bridge(&prefix, &config, rsi_addr, &["--netft", &ft]);
+    wait_listening(rsi_addr, Duration::from_secs(30));
     let krc = orbitrig(&["sim-krc", "--sensor", &rsi, "--motion-feed", &motion, "--duration-s", "600"]);
     let dconf = daemon_config("e2e");
     let daemon = orbitrig(&[
@@ -57,6 +51,7 @@ fn example1_replays_through_the_kuka_bridge_and_both_simulators() {
     ]);
     let out = daemon.wait(Duration::from_secs(600));
     let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    eprintln!("daemon:\n{text}");
     assert!(out.status.success(), "{text}");
     assert!(text.contains("final state holding"), "{text}");
     assert!(text.contains("limit rejections 0;"), "{text}");
@@ -69,15 +64,26 @@ fn example1_replays_through_the_kuka_bridge_and_both_simulators() {
         serde_json::from_str(String::from_utf8_lossy(&kout.stdout).lines().last().unwrap()).unwrap();
     eprintln!("sim-krc: {summary}");
     assert_eq!(summary["stop_reason"], "rsi_timeout", "{summary}");
-    assert_eq!(summary["ipoc_mismatches"], 0, "every IPOC echoed: {summary}");
+    assert_eq!(summary["ipoc_mismatches"], 0, "every reply echoes an IPOC the KRC sent: {summary}");
     assert_eq!(summary["malformed_replies"], 0, "{summary}");
     assert_eq!(summary["type_mismatches"], 0, "{summary}");
-    // Late replies: the count the goal is about; on this shared 2-core VM it is reported, and
-    // must stay far below the KRC's timeout (it never stopped before the bridge was killed).
-    let late = summary["late_replies"].as_u64().unwrap();
-    let replies = summary["replies"].as_u64().unwrap();
-    eprintln!("late replies counted by sim-krc: {late} of {replies}");
-    assert!(replies > 15_000, "{summary}");
+    assert_eq!(summary["duplicate_replies"], 0, "one reply per datagram: {summary}");
+    assert_eq!(summary["foreign_datagrams"], 0, "replies come from the bridge's RSI port: {summary}");
+    // Late replies: the goal is 0 (the benchmark in BENCHMARKS.md measures it on a quiet
+    // machine); on this shared 2-core VM a test can only report them, split by who was late.
+    // That the KRC never timed out before the kill is the hard part: the daemon finished.
+    let u = |k: &str| summary[k].as_u64().unwrap();
+    // The run that timed RSI out began at the kill (consecutive late packets, the default).
+    let after_kill = u("max_consecutive_late");
+    eprintln!(
+        "late replies counted by sim-krc while the bridge ran: {} of {} cycles ({} in cycles the simulator \
+         itself sent late; {} echoes arrived after their cycle); then {after_kill} after the kill",
+        u("late_replies") - after_kill,
+        u("cycles"),
+        u("late_after_sim_overrun"),
+        u("stale_ipoc_replies"),
+    );
+    assert!(u("replies") > 15_000, "{summary}");
     netft.signal("INT");
     let _ = netft.wait(Duration::from_secs(20));
 }

@@ -5,4 +5,7 @@ mod e2e;
 mod faults;
 mod netft;
 mod protocol;
+#[path = "../runtime_support/mod.rs"]
+mod runtime_support;
+mod sim_faults;
 mod support;

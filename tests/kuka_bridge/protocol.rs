@@ -248,7 +248,7 @@ fn sigterm_answers_with_the_held_correction_then_exits() {
     // The KRC goes on sending (and the daemon too): the held correction comes back each time.
     let mut after = Vec::new();
     let t = Instant::now();
-    while !bridge.exited() && t.elapsed() < Duration::from_secs(10) {
+    while bridge.try_status().is_none() && t.elapsed() < Duration::from_secs(10) {
         a[4] += 0.05;
         daemon.publish(q_of_axes(&a), [0.0; 6], [0.0; 6]);
         ipoc += 4;

@@ -6,14 +6,12 @@
 
 use std::net::{SocketAddr, UdpSocket};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 use orbitrig_ipc::{DaemonPorts, ServiceNames, Setpoint, State};
 
-pub fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+pub use crate::runtime_support::{Guard, root};
 
 pub fn prefix(tag: &str) -> String {
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().subsec_nanos();
@@ -36,57 +34,26 @@ pub fn axes_of_q(q: &[f64; 6]) -> [f64; 6] {
     core::array::from_fn(|i| SIGN[i] * q[i].to_degrees())
 }
 
-/// A child killed (SIGKILL) and reaped when dropped.
-pub struct Guard(pub Option<Child>);
-
-impl Guard {
-    pub fn pid(&self) -> u32 {
-        self.0.as_ref().map_or(0, |c| c.id())
-    }
-
-    pub fn signal(&self, sig: &str) {
-        assert!(
-            Command::new("kill")
-                .arg(format!("-{sig}"))
-                .arg(self.pid().to_string())
-                .status()
-                .unwrap()
-                .success()
-        );
-    }
-
-    pub fn exited(&mut self) -> bool {
-        self.0.as_mut().is_some_and(|c| c.try_wait().unwrap().is_some())
-    }
-
-    /// Waits for exit at most `limit` (a hang guard).
-    pub fn wait(mut self, limit: Duration) -> Output {
-        let mut child = self.0.take().unwrap();
-        let end = Instant::now() + limit;
-        while child.try_wait().unwrap().is_none() {
-            if Instant::now() > end {
-                let _ = child.kill();
-                let out = child.wait_with_output().unwrap();
-                panic!("bridge hung; stderr:\n{}", String::from_utf8_lossy(&out.stderr));
-            }
-            std::thread::sleep(Duration::from_millis(10));
-        }
-        child.wait_with_output().unwrap()
-    }
-}
-
-impl Drop for Guard {
-    fn drop(&mut self) {
-        if let Some(mut c) = self.0.take() {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
-
 /// A free UDP port on 127.0.0.1 (bound and released: good enough for tests).
 pub fn free_port() -> u16 {
     UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+}
+
+/// Waits until a process listens on UDP `addr` (read from `/proc/net/udp`, so the check sends
+/// nothing and binds nothing): the commissioning order is bridge first, then `RSI_ON`.
+pub fn wait_listening(addr: SocketAddr, limit: Duration) {
+    let std::net::IpAddr::V4(ip) = addr.ip() else { panic!("IPv4 only: {addr}") };
+    // /proc/net/udp writes the address as the u32 in host byte order, in hex, then the port.
+    let want = format!("{:08X}:{:04X}", u32::from_ne_bytes(ip.octets()), addr.port());
+    let end = Instant::now() + limit;
+    loop {
+        let table = std::fs::read_to_string("/proc/net/udp").unwrap();
+        if table.lines().skip(1).any(|l| l.split_whitespace().nth(1) == Some(want.as_str())) {
+            return;
+        }
+        assert!(Instant::now() < end, "nothing listens on {addr} after {limit:?}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }
 
 /// The shipped bridge file with the robot path made absolute and lines replaced.
@@ -108,18 +75,14 @@ pub fn bridge_config(tag: &str, replace: &[(&str, &str)]) -> PathBuf {
 
 /// Spawns `orbitrig-bridge-kuka` listening on `rsi`.
 pub fn spawn_bridge(prefix: &str, config: &Path, rsi: SocketAddr, extra: &[&str]) -> Guard {
-    let child = Command::new(env!("CARGO_BIN_EXE_orbitrig-bridge-kuka"))
-        .current_dir(root())
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_orbitrig-bridge-kuka"));
+    cmd.current_dir(root())
         .env("RUST_LOG", "info")
         .args(["--prefix", prefix, "--config"])
         .arg(config)
         .args(["--rsi-listen", &rsi.to_string()])
-        .args(extra)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    Guard(Some(child))
+        .args(extra);
+    Guard::spawn("orbitrig-bridge-kuka", &mut cmd)
 }
 
 pub fn report(out: &Output) -> serde_json::Value {

@@ -20,6 +20,7 @@ pub fn loaded_servo(robot: &Robot, tracking_max_rad: f64) -> (Servo, [f64; N_JOI
         ft_cycles: 1,
         tracking_max_rad,
         tracking_reaction: Reaction::Warn,
+        tracking_lag_cycles: 0,
         stale_cycles: 20,
         stale_reaction: Reaction::Stop,
     };

@@ -52,7 +52,8 @@ fn isolated_late_packets_are_counted_not_fatal() {
     assert!((11..=13).contains(&late), "{late} late");
     assert_eq!(u(&summary, "replies") + late, 40);
     assert!(u(&summary, "max_consecutive_late") >= 2, "cycles 10 (late) and 11 (missing)");
-    assert!(u(&summary, "ipoc_mismatches") >= 1, "the late reply arrives with an old IPOC");
+    assert!(u(&summary, "stale_ipoc_replies") >= 1, "the late reply arrives with its own, older IPOC");
+    assert_eq!(u(&summary, "ipoc_mismatches"), 0, "an echo of an earlier cycle is late, not foreign");
     assert_eq!(docs[39].delay, late - 1, "the late packets of cycles 0..=38 (cycle 39's reply is missing)");
 }
 

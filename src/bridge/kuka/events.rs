@@ -71,6 +71,9 @@ pub enum Event {
     PeerLate(u64),
     /// Shutting down: holding the correction until the KRC stops or 1 s passes.
     ShuttingDown,
+    /// A newer KRC datagram was already queued: the older ones are left unanswered (the
+    /// total so far). Logged at most once a second.
+    Superseded(u64),
 }
 
 /// The sending side, cheap to clone.
@@ -118,6 +121,7 @@ pub fn logger(rx: Receiver<Event>) {
     let mut rejected = 0u64;
     let mut last: Option<(Rejection, SocketAddr, bool)> = None;
     let mut since = Instant::now();
+    let mut superseded_logged: Option<Instant> = None;
     let flush = |rejected: &mut u64, last: &Option<(Rejection, SocketAddr, bool)>| {
         if *rejected > 0
             && let Some((why, from, krc)) = last
@@ -209,6 +213,15 @@ pub fn logger(rx: Receiver<Event>) {
             Event::PeerLate(total) => tracing::warn!(total, "the KRC counted late replies (<Delay>)"),
             Event::ShuttingDown => {
                 tracing::info!("stopping: holding the correction until the KRC stops (at most 1 s)")
+            }
+            Event::Superseded(total) => {
+                if superseded_logged.is_none_or(|t: Instant| t.elapsed() >= Duration::from_secs(1)) {
+                    superseded_logged = Some(Instant::now());
+                    tracing::warn!(
+                        total,
+                        "the bridge fell behind the KRC: older datagrams left unanswered, the newest answered"
+                    );
+                }
             }
         }
     }

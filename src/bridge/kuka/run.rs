@@ -65,6 +65,9 @@ pub struct KukaReport {
     pub peer_late_packets: u64,
     /// Replies later than the RSI cycle (datagram in → reply out).
     pub late_replies: u64,
+    /// KRC datagrams left unanswered because a newer one was already queued (the bridge was
+    /// descheduled for more than a cycle; the KRC counts each as a late packet).
+    pub superseded: u64,
     /// Reply latency percentiles (µs).
     pub latency_p50_us: f64,
     /// 99th percentile.
@@ -234,11 +237,6 @@ pub fn run(
     let rsi = &cfg.rsi;
     let wall_cycle_ns = ((rsi.cycle_s / opts.speed) * 1e9).round().max(1.0) as u64;
     let listen = opts.rsi_listen.unwrap_or(rsi.listen);
-    let socket = bind("RSI listen socket", listen)?;
-    socket
-        .set_read_timeout(Some(Duration::from_nanos(wall_cycle_ns)))
-        .map_err(|cause| KukaError::Socket { what: "RSI listen socket", addr: listen, cause })?;
-    let local = socket.local_addr().unwrap_or(listen);
 
     let (log, log_rx, log_dropped) = events::channel();
     let logger = std::thread::Builder::new()
@@ -272,6 +270,15 @@ pub fn run(
     if tare.as_ref().is_some_and(Tare::pending) {
         log.send(Event::TareWaiting);
     }
+
+    // The RSI port is bound last, when everything else is ready: a KRC switching RSI on
+    // earlier finds no listener (its datagrams are dropped, counted as late by the KRC) rather
+    // than a backlog answered too late.
+    let socket = bind("RSI listen socket", listen)?;
+    socket
+        .set_read_timeout(Some(Duration::from_nanos(wall_cycle_ns)))
+        .map_err(|cause| KukaError::Socket { what: "RSI listen socket", addr: listen, cause })?;
+    let local = socket.local_addr().unwrap_or(listen);
 
     if cfg.fifo_priority > 0
         && let Err(e) = super::os::fifo(cfg.fifo_priority)
@@ -322,9 +329,10 @@ pub fn run(
     let mut tx = [0u8; SEN_CAPACITY];
     let mut st = State::zeroed();
     let mut answered_in_session = 0u64;
-    let mut last_idle_state_ns = 0u64;
+    let mut last_state_ns = 0u64;
     let mut last_peer_late = 0u64;
     let mut shutdown_deadline: Option<u64> = None;
+    let mut behind = false;
     let zero = JointVector::zeros();
 
     loop {
@@ -359,22 +367,22 @@ pub fn run(
                     answered_in_session = 0;
                     follower = None;
                 }
-                if !session.live()
-                    && session.has_measurement()
-                    && t_in.saturating_sub(last_idle_state_ns) >= wall_cycle_ns
-                {
-                    // Still tell the daemon: not enabled, standing at the last measurement.
-                    last_idle_state_ns = t_in;
+                if session.has_measurement() && t_in.saturating_sub(last_state_ns) >= wall_cycle_ns {
+                    // Still a state every cycle: the daemon hears the bridge is alive and what
+                    // it knows — the last measurement, and while the session lasts its flags;
+                    // after it, not enabled. A KRC gone silent thus reads as disabled in the
+                    // daemon, never as a stale bridge.
+                    last_state_ns = t_in;
                     publish(
                         &ports,
                         &mut st,
                         &mut report,
                         t_in,
                         &session,
-                        None,
+                        follower.as_ref(),
                         &ft_shared,
                         tare.as_ref(),
-                        false,
+                        shutdown_deadline.is_none(),
                         &sps,
                     );
                 }
@@ -397,6 +405,17 @@ pub fn run(
             reject(&mut report, Rejection::Foreign(Foreign::Sender), false);
             continue;
         }
+        if super::os::queued_sender(&socket) == Some(from.ip()) {
+            // The KRC's next datagram is already queued (the bridge was descheduled): this
+            // one's cycle is over, answer the newest instead.
+            report.superseded += 1;
+            if !behind {
+                behind = true;
+                log.send(Event::Superseded(report.superseded));
+            }
+            continue;
+        }
+        behind = false;
         // A configured KRC address is the KRC's even between sessions.
         let from_krc = session.live() || rsi.krc_address.is_some();
         let frame = match parse_rob(&rx[..n], &rsi.rob_type) {
@@ -477,6 +496,7 @@ pub fn run(
             }
         }
         let following = shutdown_deadline.is_none();
+        last_state_ns = t_in;
         publish(
             &ports,
             &mut st,

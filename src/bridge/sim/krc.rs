@@ -123,8 +123,14 @@ pub struct KrcSummary {
     pub late_replies: u64,
     /// Longest run of consecutive late packets.
     pub max_consecutive_late: u64,
-    /// Well-formed replies carrying another IPOC (late replies to earlier cycles included).
+    /// Well-formed replies carrying an IPOC this RSI session never sent (not an echo).
     pub ipoc_mismatches: u64,
+    /// Well-formed replies carrying the IPOC of an earlier cycle of this RSI session: echoes
+    /// that arrived after their cycle ended (each such cycle is also a late packet).
+    pub stale_ipoc_replies: u64,
+    /// Late packets in cycles the simulator itself sent more than a quarter cycle late (its
+    /// process was descheduled: the peer had less than the cycle to answer).
+    pub late_after_sim_overrun: u64,
     /// Replies whose `Type` was not the SENTYPE.
     pub type_mismatches: u64,
     /// Replies that were not a readable `<Sen>` document.
@@ -168,6 +174,9 @@ pub enum KrcError {
 }
 
 struct Rsi {
+    /// IPOC of this RSI start's first cycle: a reply naming one from here to the current
+    /// cycle's, on the IPOC grid, echoes a datagram of this session.
+    first_ipoc: Option<u64>,
     start_deg: [f64; 6],
     ak_deg: [f64; 6],
     consecutive_late: u64,
@@ -176,7 +185,7 @@ struct Rsi {
 
 impl Rsi {
     fn on(at_deg: [f64; 6]) -> Self {
-        Self { start_deg: at_deg, ak_deg: [0.0; 6], consecutive_late: 0, late_total: 0 }
+        Self { first_ipoc: None, start_deg: at_deg, ak_deg: [0.0; 6], consecutive_late: 0, late_total: 0 }
     }
 
     fn commanded_deg(&self) -> [f64; 6] {
@@ -213,6 +222,8 @@ pub fn run(cfg: &KrcConfig, stop: &AtomicBool) -> Result<KrcSummary, KrcError> {
         late_replies: 0,
         max_consecutive_late: 0,
         ipoc_mismatches: 0,
+        stale_ipoc_replies: 0,
+        late_after_sim_overrun: 0,
         type_mismatches: 0,
         malformed_replies: 0,
         foreign_datagrams: 0,
@@ -273,7 +284,9 @@ pub fn run(cfg: &KrcConfig, stop: &AtomicBool) -> Result<KrcSummary, KrcError> {
             drives_back_on = true;
         }
         let actual = drives.actual_deg();
-        if let Some(r) = &rsi {
+        let mut sent_late = false;
+        if let Some(r) = rsi.as_mut() {
+            r.first_ipoc.get_or_insert(ipoc);
             let state = RobState {
                 rist: cfg.robot.as_ref().map_or([0.0; 6], |m| m.rist(&actual)),
                 aipos_deg: actual,
@@ -291,6 +304,7 @@ pub fn run(cfg: &KrcConfig, stop: &AtomicBool) -> Result<KrcSummary, KrcError> {
             }
             s.datagrams_sent += 1;
             s.last_ipoc = ipoc;
+            sent_late = Instant::now() > cycle_start + cycle / 4;
         } else {
             s.drives_off_cycles += 1;
         }
@@ -300,7 +314,8 @@ pub fn run(cfg: &KrcConfig, stop: &AtomicBool) -> Result<KrcSummary, KrcError> {
             // The feed is best effort: a receiver that is not up yet is no error.
             let _ = feed_socket.send_to(&sample.encode(), to);
         }
-        let reply = wait_reply(&socket, cfg, ipoc, rsi.is_some(), cycle_start + cycle, &mut buf, &mut s)?;
+        let since = rsi.as_ref().and_then(|r| r.first_ipoc);
+        let reply = wait_reply(&socket, cfg, ipoc, since, cycle_start + cycle, &mut buf, &mut s)?;
         k += 1;
         s.cycles = k;
         if let Some(r) = rsi.as_mut() {
@@ -312,6 +327,9 @@ pub fn run(cfg: &KrcConfig, stop: &AtomicBool) -> Result<KrcSummary, KrcError> {
                 }
                 None => {
                     s.late_replies += 1;
+                    if sent_late {
+                        s.late_after_sim_overrun += 1;
+                    }
                     r.late_total += 1;
                     r.consecutive_late += 1;
                     s.max_consecutive_late = s.max_consecutive_late.max(r.consecutive_late);
@@ -394,13 +412,14 @@ fn check_limits(cfg: &KrcConfig, r: &Rsi) -> Option<(StopReason, String)> {
 }
 
 /// Sleeps until `deadline`, then reads what is queued; returns the first accepted reply
-/// for `ipoc` and counts every other datagram. (Judging only at the deadline needs no
+/// for `ipoc` and counts every other datagram. `session_first_ipoc` is the first IPOC of the
+/// running RSI session (`None`: RSI is off). (Judging only at the deadline needs no
 /// socket timeout, whose kernel granularity is a scheduler tick, 4 ms on many kernels.)
 fn wait_reply(
     socket: &UdpSocket,
     cfg: &KrcConfig,
     ipoc: u64,
-    rsi_on: bool,
+    session_first_ipoc: Option<u64>,
     deadline: Instant,
     buf: &mut [u8],
     s: &mut KrcSummary,
@@ -423,11 +442,14 @@ fn wait_reply(
             s.foreign_datagrams += 1;
             continue;
         }
-        if !rsi_on {
+        let Some(first) = session_first_ipoc else {
             s.replies_while_off += 1;
             continue;
-        }
+        };
+        let step = cfg.cycle_ms.max(1);
+        let earlier = |i: u64| i >= first && i < ipoc && (i - first) % step == 0;
         match parse_sen(&buf[..n], &cfg.sentype) {
+            Ok(sen) if earlier(sen.ipoc) => s.stale_ipoc_replies += 1,
             Ok(sen) if sen.ipoc != ipoc => s.ipoc_mismatches += 1,
             Ok(_) if reply.ak_deg.is_some() => s.duplicate_replies += 1,
             Ok(sen) => reply.ak_deg = Some(sen.ak_deg),

@@ -288,6 +288,7 @@ mod tests {
                 ft_cycles: 1,
                 tracking_max_rad: 0.1,
                 tracking_reaction: Reaction::Warn,
+                tracking_lag_cycles: 0,
                 stale_cycles: 5,
                 stale_reaction: Reaction::Stop,
             },

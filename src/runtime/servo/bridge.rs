@@ -11,6 +11,7 @@ use orbitrig_ipc::{ServoMode, State, bridge_link, state_flags};
 
 use super::validate::{Rejection, SequenceVerdict, check_sequence};
 use super::{HISTORY, Servo, ServoEvent};
+use crate::model::robot::N_JOINTS;
 
 /// Round trips above this are recorded as this (ns): 60 s, far beyond any stale timeout.
 pub const ROUND_TRIP_MAX_NS: u64 = 60_000_000_000;
@@ -132,7 +133,8 @@ impl Servo {
         if st.last_setpoint_sequence == 0 || applied.sequence != st.last_setpoint_sequence {
             return;
         }
-        if let Some((r, a)) = self.monitors.tracking(&st.q_rad, &applied.q_rad) {
+        let followed = self.followed_setpoint(&st.q_rad, st.last_setpoint_sequence);
+        if let Some((r, a)) = self.monitors.tracking(&st.q_rad, &followed) {
             self.react(r, a);
         }
         if applied.mode != ServoMode::Replaying || self.plan.is_none() {
@@ -163,6 +165,36 @@ impl Servo {
             }
             self.react(r, a);
         }
+    }
+
+    /// The setpoint position a measured `q` is judged against: of the setpoints from
+    /// `tracking_lag_cycles` before the named one `acked` up to it (a robot interface's
+    /// following delay: a KR C4's AIPos reflects a correction two or three IPO cycles after it
+    /// was sent), the closest in the largest joint error; never one sent before the robot was
+    /// last disabled. With no lag, the named setpoint.
+    fn followed_setpoint(&self, q: &[f64; N_JOINTS], acked: u64) -> [f64; N_JOINTS] {
+        let distance = |sp: &[f64; N_JOINTS]| {
+            (0..N_JOINTS)
+                .map(|i| (q[i] - sp[i]).abs())
+                .fold(0.0, |m: f64, e| if e.is_nan() { f64::INFINITY } else { m.max(e) })
+        };
+        let mut best = self.history[(acked as usize) % HISTORY].q_rad;
+        let mut best_distance = distance(&best);
+        let earliest = acked
+            .saturating_sub(u64::from(self.s.monitors.tracking_lag_cycles))
+            .max(self.monitor_from_sequence)
+            .max(1);
+        for sequence in earliest..acked {
+            let a = &self.history[(sequence as usize) % HISTORY];
+            if a.sequence != sequence {
+                continue;
+            }
+            let d = distance(&a.q_rad);
+            if d < best_distance {
+                (best, best_distance) = (a.q_rad, d);
+            }
+        }
+        best
     }
 
     /// Once per cycle after [`Servo::observe`]: true while the bridge says the robot does not

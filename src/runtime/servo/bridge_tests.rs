@@ -258,3 +258,47 @@ fn round_trip_is_lag_plus_one_periods_and_the_link_is_reported() {
     let (link, age) = servo.bridge_link(now + 30_000_000);
     assert_eq!((link, age), (bridge_link::STALE, 30_000_000));
 }
+
+/// A robot interface that names the newest setpoint in `last_setpoint_sequence` but
+/// measures where the robot was `behind` cycles earlier (a KR C4 through RSI shows a
+/// correction in AIPos a few IPO cycles after it was sent): with `tracking_lag_cycles`
+/// covering that delay the replay runs without a tracking excursion; without it, the same
+/// run trips the monitor; a robot that stands still trips it with the lag too.
+#[test]
+fn the_tracking_lag_covers_a_following_delay_but_not_a_standing_robot() {
+    const BEHIND: usize = 10;
+    for (lag_cycles, stands, trips) in [(12, false, false), (0, false, true), (12, true, true)] {
+        let robot = robot();
+        let mut m = monitors(Reaction::Pause, Reaction::Stop);
+        // The sine plan moves at most 0.08 rad/s: 10 cycles behind is up to 0.8 mrad.
+        m.tracking_max_rad = 2e-4;
+        m.tracking_lag_cycles = lag_cycles;
+        let mut servo = Servo::new(settings(&robot, m)).unwrap();
+        servo.command(ServoCommand::Load(Box::new(sine_plan(&robot, 1.0)))).unwrap();
+        let mut st = State::zeroed();
+        st.q_rad = q0(&robot);
+        // No F/T reading: this test is about positions (γ_M suspended).
+        st.status_flags = ENABLED;
+        let mut sent: Vec<Setpoint> = Vec::new();
+        let mut sp = Setpoint::zeroed();
+        for k in 0..3000u64 {
+            st.sequence = k + 1;
+            if servo.step((k + 1) * 1_000_000, &[st], &mut sp) {
+                sent.push(sp);
+                st.last_setpoint_sequence = sp.sequence;
+                if !stands && sent.len() > BEHIND {
+                    st.q_rad = sent[sent.len() - 1 - BEHIND].q_rad;
+                }
+            }
+            if k == 2 {
+                servo.command(ServoCommand::Start).unwrap();
+            }
+            while servo.pop_event().is_some() {}
+        }
+        let excursions = servo.counters().monitors.tracking_excursions;
+        assert_eq!(excursions > 0, trips, "lag {lag_cycles}, stands {stands}: {excursions} excursions");
+        if !trips {
+            assert_eq!(servo.mode(), ServoMode::Replaying, "the replay went on");
+        }
+    }
+}
