@@ -516,6 +516,10 @@ fn ask(
     }
 }
 
+/// How long an automatic start (`serve --start`, the demo) waits for the bridge's first
+/// valid F/T reading: a bridge tares its sensor with the robot at rest, before the motion.
+const AUTOSTART_FT_WAIT: Duration = Duration::from_secs(5);
+
 fn control_loop(
     mut source: Box<dyn PlanSource>,
     names: &ServiceNames,
@@ -534,6 +538,9 @@ fn control_loop(
         pulse.set_plan_label(id, &label);
         pending_start = autostart;
     }
+    // From the first state without a valid F/T reading, the automatic start waits
+    // `AUTOSTART_FT_WAIT` for one, then starts without (γ_M suspended until the bridge has one).
+    let mut ft_wait_until: Option<std::time::Instant> = None;
     let (node, _) = orbitrig_ipc::ports::node(&format!("orbitrig-control-{}", std::process::id()))
         .map_err(|e| e.to_string())?;
     let server = ControlServer::open(&node, names).map_err(|e| e.to_string())?;
@@ -542,9 +549,24 @@ fn control_loop(
     while !servo_done.load(Ordering::SeqCst) {
         while retire_rx.try_recv().is_ok() {}
         if pending_start && !shutdown.load(Ordering::Relaxed) {
-            match ask(cmd_tx, reply_rx, ServoCommand::Start) {
+            let no_ft = CommandError::FtNotValid.to_string();
+            match ask(cmd_tx, reply_rx, ServoCommand::StartWithFt) {
                 Ok(_) => pending_start = false,
-                Err(e) if e == CommandError::NoState.to_string() => {}
+                Err(e)
+                    if e == no_ft
+                        && *ft_wait_until
+                            .get_or_insert_with(|| std::time::Instant::now() + AUTOSTART_FT_WAIT)
+                            <= std::time::Instant::now() =>
+                {
+                    tracing::warn!(
+                        "autostart without a valid F/T reading after {AUTOSTART_FT_WAIT:?}: the gamma_M check (Eq. 9) is suspended until the bridge has one"
+                    );
+                    if let Err(e) = ask(cmd_tx, reply_rx, ServoCommand::Start) {
+                        tracing::warn!("autostart: {e}");
+                    }
+                    pending_start = false;
+                }
+                Err(e) if e == CommandError::NoState.to_string() || e == no_ft => {}
                 Err(e) => {
                     tracing::warn!("autostart: {e}");
                     pending_start = false;

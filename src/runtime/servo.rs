@@ -59,7 +59,7 @@ const HISTORY: usize = 512;
 const _: () = assert!(HISTORY > crate::runtime::config::MAX_TRACKING_LAG_CYCLES as usize);
 
 #[derive(Debug, Clone, Copy)]
-struct Applied {
+pub(super) struct Applied {
     sequence: u64,
     mode: ServoMode,
     plan_t_s: f64,
@@ -249,6 +249,12 @@ impl Servo {
                 self.retired = self.plan.replace(plan);
                 self.resume_t_s = None;
                 Ok(())
+            }
+            ServoCommand::StartWithFt => {
+                if self.measured && self.bridge.flags & orbitrig_ipc::state_flags::FT_VALID == 0 {
+                    return Err(CommandError::FtNotValid);
+                }
+                self.command(ServoCommand::Start)
             }
             ServoCommand::Start => {
                 let start = self.plan.as_ref().ok_or(CommandError::NoPlan)?.track.start_s();

@@ -161,3 +161,58 @@ fn a_silent_krc_clears_enabled_and_delay_is_surfaced() {
     assert!((0..6).all(|i| (st.q_rad[i] - home[i]).abs() < 1e-6));
     drop(bridge);
 }
+
+/// After a short silence (a lost link, a stalled host) the KRC still adds AK to where RSI was
+/// switched on: the bridge resumes the same session and its correction — a reset to 0 would
+/// drive the robot back to the RSI start. After RSI_ON anew (a silence beyond
+/// `session_end_ms`, the robot standing where the correction held it, Delay from 0) the
+/// correction starts from the new start: 0 where the robot stands.
+#[test]
+fn a_short_silence_resumes_the_correction_and_rsi_on_anew_restarts_it() {
+    let prefix = prefix("resume");
+    let config = bridge_config("resume", &[("session_end_ms = 1000.0", "session_end_ms = 400.0")]);
+    let rsi: SocketAddr = format!("127.0.0.1:{}", free_port()).parse().unwrap();
+    let bridge = spawn_bridge(&prefix, &config, rsi, &["--no-netft"]);
+    let krc = Krc::new(rsi);
+    let mut daemon = Daemon::open(&prefix);
+    let mut ipoc = first_reply(&krc, 1);
+    // One KRC cycle: the robot at start + AK, the daemon's setpoint A1 = `a1` deg off HOME.
+    let mut cycle = |ipoc: u64, start: &[f64; 6], ak: &mut [f64; 6], delay: u64, a1: f64| {
+        let commanded: [f64; 6] = core::array::from_fn(|i| start[i] + ak[i]);
+        let mut target = HOME_DEG;
+        target[0] += a1;
+        daemon.publish(q_of_axes(&target), [0.0; 6], [0.0; 6]);
+        let doc = rob(&commanded, &commanded, delay, &ipoc.to_string());
+        if let Some(r) = krc.exchange(doc.as_bytes(), Duration::from_millis(20)) {
+            *ak = parse_sen(&r).unwrap().ak;
+        }
+        std::thread::sleep(Duration::from_millis(4));
+    };
+    let start = HOME_DEG;
+    let mut ak = [0.0; 6];
+    for k in 0..60 {
+        ipoc += 4;
+        cycle(ipoc, &start, &mut ak, 2, (0.05 * k as f64).min(2.0));
+    }
+    assert!((ak[0] - 2.0).abs() < 1e-3, "following: {ak:?}");
+    // 100 ms of silence, then the same session goes on: AK stays where it was.
+    std::thread::sleep(Duration::from_millis(100));
+    ipoc += 4 * 26;
+    for _ in 0..10 {
+        ipoc += 4;
+        cycle(ipoc, &start, &mut ak, 2, 2.0);
+    }
+    assert!((ak[0] - 2.0).abs() < 1e-3, "the same session resumed, its correction kept: {ak:?}");
+    // RSI_ON anew after 600 ms where the robot stands: the new start is HOME + 2 deg on A1.
+    std::thread::sleep(Duration::from_millis(600));
+    let new_start: [f64; 6] = core::array::from_fn(|i| start[i] + ak[i]);
+    let mut ak = [0.0; 6];
+    for _ in 0..20 {
+        ipoc += 4;
+        cycle(ipoc, &new_start, &mut ak, 0, 2.0);
+    }
+    assert!(ak.iter().all(|a| a.abs() < 1e-3), "a new session corrects from its own start: {ak:?}");
+    bridge.signal("TERM");
+    let r = report(&bridge.wait(Duration::from_secs(20)));
+    assert_eq!(r["sessions"], 2, "{r}");
+}

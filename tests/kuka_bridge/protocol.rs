@@ -79,7 +79,14 @@ fn setup(tag: &str, wide_step: bool) -> (String, Guard, Krc) {
         "max_step_deg = [0.62, 0.49, 0.62, 1.25, 1.18, 1.55]",
         "max_step_deg = [5.0, 5.0, 5.0, 5.0, 5.0, 5.0]",
     )];
-    let config = bridge_config(tag, if wide_step { &wide[..] } else { &[] });
+    let mut replace = vec![
+        // The tests below begin new RSI sessions after 100 ms of silence.
+        ("session_end_ms = 1000.0", "session_end_ms = 50.0"),
+    ];
+    if wide_step {
+        replace.extend_from_slice(&wide);
+    }
+    let config = bridge_config(tag, &replace);
     let rsi: SocketAddr = format!("127.0.0.1:{}", free_port()).parse().unwrap();
     let bridge = spawn_bridge(&prefix, &config, rsi, &["--no-netft"]);
     let krc = Krc::new(rsi);

@@ -34,6 +34,17 @@ pub fn axes_of_q(q: &[f64; 6]) -> [f64; 6] {
     core::array::from_fn(|i| SIGN[i] * q[i].to_degrees())
 }
 
+/// The simulated KRC's SCHED_FIFO priority in the end-to-end tests: above the daemon's 80,
+/// as a KRC's clock is hard real time (it sleeps almost all of each cycle).
+pub const KRC_FIFO_PRIORITY: &str = "85";
+
+/// The whole-path runs (daemon, bridge, both simulators, in real time) one at a time: two of
+/// them side by side on two cores starve each other's simulated controller.
+pub fn real_time_run() -> std::sync::MutexGuard<'static, ()> {
+    static ONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    ONE.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 /// A free UDP port on 127.0.0.1 (bound and released: good enough for tests).
 pub fn free_port() -> u16 {
     UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()

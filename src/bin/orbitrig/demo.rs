@@ -39,6 +39,13 @@ pub struct DemoArgs {
     /// Plan again even if the cache is valid.
     #[arg(long)]
     pub replan: bool,
+    /// The robot interface: the mock bridge, or `orbitrig-bridge-kuka` against the simulated
+    /// KR C4 and Net F/T (real time).
+    #[arg(long, value_enum, default_value = "mock")]
+    pub bridge: crate::replay::DemoBridge,
+    /// The KUKA bridge's settings (with `--bridge kuka-sim`).
+    #[arg(long, default_value = "config/bridge-kuka.toml")]
+    pub bridge_config: PathBuf,
 }
 
 fn cache_path(args: &DemoArgs) -> PathBuf {
@@ -165,7 +172,7 @@ pub fn run(args: &DemoArgs, out: &mut dyn Write) -> anyhow::Result<()> {
     let robot = load_robot(&load_scenario(&args.scenario)?.robot_file)?;
     // Errors only: the progress bar and the summary report overruns and alarms.
     crate::serve::init_tracing_at("error");
-    crate::replay::replay(servo_plan, &robot, &args.config, args.speed, out)
+    crate::replay::replay(servo_plan, &robot, &args.config, args.speed, args.bridge, &args.bridge_config, out)
 }
 
 fn summary(file: &PlanFile, out: &mut dyn Write) -> anyhow::Result<()> {

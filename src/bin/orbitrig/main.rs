@@ -6,6 +6,7 @@ mod check;
 mod ctl;
 mod demo;
 mod kin;
+mod kuka_sim;
 mod otg;
 mod place;
 mod plan;

@@ -1,6 +1,7 @@
-//! The demo's replay: spawn the mock bridge (this executable's `bridge-mock` subcommand),
-//! run the daemon in-process on the plan (fresh or reused from the cache), show progress, print the statistics.
-//! The child is killed on every exit path (a guard with `Drop`).
+//! The demo's replay: spawn the mock bridge (this executable's `bridge-mock` subcommand) or
+//! the simulated KUKA rig (`kuka_sim.rs`), run the daemon in-process on the plan (fresh or
+//! reused from the cache), show progress, print the statistics. Every child is killed on
+//! every exit path (a guard with `Drop`).
 
 use std::io::Write;
 use std::path::Path;
@@ -16,14 +17,17 @@ use orbitrig::runtime::daemon::{DaemonOptions, install_signal_handler, run as ru
 use orbitrig::runtime::plan::{ScenarioPlanSource, ServoPlan};
 use orbitrig_ipc::{ClientPorts, ServiceNames, ServoMode};
 
+use crate::kuka_sim::KukaSimRig;
+
 /// Kills and reaps the child when dropped.
-struct ChildGuard(Option<Child>);
+pub(crate) struct ChildGuard(pub(crate) Option<Child>);
 
 impl ChildGuard {
-    /// SIGTERM, then wait up to `limit` for the report on stdout; SIGKILL after that.
-    fn finish(mut self, limit: Duration) -> anyhow::Result<String> {
-        let mut child = self.0.take().context("bridge already gone")?;
-        let _ = Command::new("kill").arg("-TERM").arg(child.id().to_string()).status();
+    /// Sends `signal` ("TERM", "INT"), then waits up to `limit` for the report on stdout;
+    /// SIGKILL after that.
+    pub(crate) fn finish(mut self, signal: &str, limit: Duration) -> anyhow::Result<String> {
+        let mut child = self.0.take().context("child already gone")?;
+        let _ = Command::new("kill").arg(format!("-{signal}")).arg(child.id().to_string()).status();
         let end = Instant::now() + limit;
         while child.try_wait()?.is_none() {
             if Instant::now() > end {
@@ -46,16 +50,38 @@ impl Drop for ChildGuard {
     }
 }
 
-/// Replays `plan` through the mock bridge.
+/// Which robot interface the demo replays through.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DemoBridge {
+    /// The mock bridge: tracks setpoints, F/T from the dynamics model.
+    Mock,
+    /// `orbitrig-bridge-kuka` against the simulated KR C4 (RSI) and Net F/T, real time only.
+    KukaSim,
+}
+
+/// The robot side of a replay.
+enum Rig {
+    Mock(ChildGuard),
+    Kuka(KukaSimRig),
+}
+
+/// Replays `plan` through `bridge`; the KUKA path takes its settings from `kuka_config`.
 pub fn replay(
     plan: ServoPlan,
     robot: &Robot,
     config_file: &Path,
     speed: f64,
+    bridge: DemoBridge,
+    kuka_config: &Path,
     out: &mut dyn Write,
 ) -> anyhow::Result<()> {
     if !(speed.is_finite() && speed > 0.0) {
         anyhow::bail!("--speed must be > 0 ({speed})");
+    }
+    if bridge == DemoBridge::KukaSim && speed != 1.0 {
+        anyhow::bail!(
+            "--bridge kuka-sim replays in real time (the KRC is the clock): --speed must be 1 ({speed})"
+        );
     }
     let mut config = load_daemon_config(config_file)?;
     // Our own prefix: a daemon already serving on the default one is left alone.
@@ -64,24 +90,43 @@ pub fn replay(
     let start_s = plan.track.start_s();
     let shutdown = install_signal_handler()?;
 
-    let exe = std::env::current_exe().context("locating this executable to spawn the mock bridge")?;
-    let child = Command::new(&exe)
-        .args(["bridge-mock", "--prefix", &config.service_prefix, "--robot"])
-        .arg(&config.robot_file)
-        .args(["--rate-hz", &config.servo.rate_hz.to_string(), "--speed", &speed.to_string()])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .with_context(|| format!("spawning {} bridge-mock", exe.display()))?;
-    let bridge = ChildGuard(Some(child));
-    writeln!(
-        out,
-        "\nReplay: {:.0} s plan at {} Hz through the mock bridge (pid {}), speed x{speed}{}",
-        duration,
-        config.servo.rate_hz,
-        bridge.0.as_ref().map_or(0, |c| c.id()),
-        if speed == 1.0 { " (soft real time)" } else { " (faster than real time: a quick look)" }
-    )?;
+    let rig = match bridge {
+        DemoBridge::Mock => {
+            let exe = std::env::current_exe().context("locating this executable to spawn the mock bridge")?;
+            let child = Command::new(&exe)
+                .args(["bridge-mock", "--prefix", &config.service_prefix, "--robot"])
+                .arg(&config.robot_file)
+                .args(["--rate-hz", &config.servo.rate_hz.to_string(), "--speed", &speed.to_string()])
+                .stdout(Stdio::piped())
+                .stderr(Stdio::inherit())
+                .spawn()
+                .with_context(|| format!("spawning {} bridge-mock", exe.display()))?;
+            let mock = ChildGuard(Some(child));
+            writeln!(
+                out,
+                "\nReplay: {:.0} s plan at {} Hz through the mock bridge (pid {}), speed x{speed}{}",
+                duration,
+                config.servo.rate_hz,
+                mock.0.as_ref().map_or(0, |c| c.id()),
+                if speed == 1.0 { " (soft real time)" } else { " (faster than real time: a quick look)" }
+            )?;
+            Rig::Mock(mock)
+        }
+        DemoBridge::KukaSim => {
+            // The KRC runs a little longer than the approach and the plan need.
+            let rig = KukaSimRig::start(&config.service_prefix, kuka_config, duration + 120.0)?;
+            writeln!(
+                out,
+                "\nReplay: {:.0} s plan at {} Hz through orbitrig-bridge-kuka ({}) to the simulated KR C4 \
+                 (RSI on {}) and Net F/T, in real time",
+                duration,
+                config.servo.rate_hz,
+                kuka_config.display(),
+                rig.rsi()
+            )?;
+            Rig::Kuka(rig)
+        }
+    };
     out.flush()?;
 
     let done = Arc::new(AtomicBool::new(false));
@@ -102,8 +147,13 @@ pub fn replay(
     done.store(true, Ordering::SeqCst);
     let _ = progress.join();
     let report = result?;
-    let bridge_json = bridge.finish(Duration::from_secs(5))?;
-    let b: serde_json::Value = serde_json::from_str(bridge_json.trim()).unwrap_or_default();
+    let (b, kuka) = match rig {
+        Rig::Mock(mock) => {
+            let text = mock.finish("TERM", Duration::from_secs(5))?;
+            (serde_json::from_str(text.trim()).unwrap_or_default(), None)
+        }
+        Rig::Kuka(rig) => (serde_json::Value::default(), Some(rig)),
+    };
 
     let us = |ns: u64| ns as f64 / 1e3;
     let reached = report.plan_time_s - start_s;
@@ -132,12 +182,22 @@ pub fn replay(
         report.missed_cycles
     )?;
     let c = report.counters;
-    writeln!(out, "  {}", setpoint_accounting(c.setpoints, &b))?;
-    writeln!(
-        out,
-        "  limit violations: {} counted by the bridge, {} refused by the daemon",
-        b["limit_violations"], c.limit_rejections
-    )?;
+    if let Some(rig) = kuka {
+        writeln!(
+            out,
+            "  setpoints sent {}; limit violations refused by the daemon {}; stops on a disabled robot {}; \
+             gamma_M suspended cycles {}",
+            c.setpoints, c.limit_rejections, c.bridge_disabled_stops, c.ft_suspended_cycles
+        )?;
+        rig.finish(out)?;
+    } else {
+        writeln!(out, "  {}", setpoint_accounting(c.setpoints, &b))?;
+        writeln!(
+            out,
+            "  limit violations: {} counted by the bridge, {} refused by the daemon",
+            b["limit_violations"], c.limit_rejections
+        )?;
+    }
     writeln!(
         out,
         "  monitors: gamma_M (Eq. 9) excursions {}, tracking excursions {}, stale events {}",

@@ -74,6 +74,11 @@ pub struct SimKrcArgs {
     /// Send the motion feed (measured axes every cycle) to this address (sim-netft --motion-listen).
     #[arg(long)]
     pub motion_feed: Option<SocketAddr>,
+    /// Run the controller's clock under SCHED_FIFO at this priority (1..99; 0 = normal
+    /// scheduling). A KRC is hard real time; on a shared machine a simulator at normal
+    /// priority falls silent whenever real-time processes take the cores.
+    #[arg(long, default_value_t = 0)]
+    pub fifo_priority: i32,
 }
 
 fn seconds(key: &str, v: Option<f64>) -> anyhow::Result<Option<Duration>> {
@@ -145,6 +150,14 @@ pub fn run_cli(a: &SimKrcArgs, out: &mut dyn Write) -> anyhow::Result<()> {
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
     ctrlc::set_handler(move || s.store(true, Ordering::SeqCst)).context("signal handler")?;
+    if !(0..=99).contains(&a.fifo_priority) {
+        bail!("--fifo-priority: must be in [0, 99] ({})", a.fifo_priority);
+    }
+    if a.fifo_priority > 0
+        && let Err(e) = orbitrig::bridge::kuka::os::fifo(a.fifo_priority)
+    {
+        eprintln!("sim-krc: SCHED_FIFO {} refused ({e}): running at normal priority", a.fifo_priority);
+    }
     eprintln!("sim-krc: RSI to {} every {} ms, SENTYPE {}", cfg.sensor, cfg.cycle_ms, cfg.sentype);
     let summary = run(&cfg, &stop)?;
     writeln!(out, "{}", serde_json::to_string(&summary)?)?;

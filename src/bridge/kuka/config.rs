@@ -34,6 +34,7 @@ struct RsiFile {
     range_margin_deg: f64,
     stale_cycles: u32,
     krc_silence_cycles: u32,
+    session_end_ms: f64,
     max_ipoc_jump_cycles: u32,
     fault_clear_cycles: u32,
     velocity_filter_ms: f64,
@@ -77,8 +78,11 @@ pub struct RsiConfig {
     pub range_margin_deg: f64,
     /// Cycles without a new setpoint before holding.
     pub stale_cycles: u32,
-    /// Cycles without a KRC datagram before the session ends.
+    /// Cycles without a KRC datagram before `ENABLED` is cleared (the session is suspended).
     pub krc_silence_cycles: u32,
+    /// Silence after which the session is over: the next datagram is a new RSI session with
+    /// its own start position (s). A shorter silence resumes the same session.
+    pub session_end_s: f64,
     /// Largest accepted IPOC advance, in cycles.
     pub max_ipoc_jump_cycles: u32,
     /// Cycles a FAULT stays set after its last cause.
@@ -212,6 +216,11 @@ fn rsi(v: &Validator<'_>, r: &RsiFile) -> Result<RsiConfig, ConfigError> {
         range_margin_deg: v.in_range("rsi.range_margin_deg", r.range_margin_deg, 0.0, 30.0)?,
         stale_cycles: count(v, "rsi.stale_cycles", r.stale_cycles, 1, 10_000)?,
         krc_silence_cycles: count(v, "rsi.krc_silence_cycles", r.krc_silence_cycles, 1, 10_000)?,
+        session_end_s: {
+            // Never shorter than the silence that suspends the session.
+            let floor_ms = f64::from(r.krc_silence_cycles) * cycle_ms;
+            v.in_range("rsi.session_end_ms", r.session_end_ms, floor_ms, 600_000.0)? * 1e-3
+        },
         max_ipoc_jump_cycles: count(v, "rsi.max_ipoc_jump_cycles", r.max_ipoc_jump_cycles, 1, 1_000_000)?,
         fault_clear_cycles: count(v, "rsi.fault_clear_cycles", r.fault_clear_cycles, 0, 1_000_000)?,
         velocity_filter_s: v.in_range("rsi.velocity_filter_ms", r.velocity_filter_ms, 0.0, 1000.0)? * 1e-3,

@@ -46,10 +46,15 @@ pub struct LatencySummary {
 pub enum Event {
     /// A session began (KRC address, start axes A1..A6 in deg).
     SessionStarted(SocketAddr, [f64; 6]),
-    /// The KRC went silent: ENABLED cleared.
+    /// The KRC went silent: ENABLED cleared, the session suspended.
     SessionEnded {
         /// Datagrams answered in it.
         answered: u64,
+    },
+    /// The KRC's datagrams came back within `session_end`: the same session goes on.
+    SessionResumed {
+        /// How long it was silent (ns).
+        silent_ns: u64,
     },
     /// A datagram was rejected (`from_krc`: from the session's KRC address: FAULT).
     Rejected(Rejection, SocketAddr, bool),
@@ -155,9 +160,14 @@ pub fn logger(rx: Receiver<Event>) {
             Event::SessionStarted(from, start) => {
                 tracing::info!(%from, "RSI session started; correcting against ASPos {start:?} deg")
             }
-            Event::SessionEnded { answered } => {
-                tracing::warn!(answered, "the KRC stopped sending: RSI session over, ENABLED cleared")
-            }
+            Event::SessionEnded { answered } => tracing::warn!(
+                answered,
+                "the KRC stopped sending: ENABLED cleared; the session resumes if it comes back within session_end_ms"
+            ),
+            Event::SessionResumed { silent_ns } => tracing::warn!(
+                silent_ms = silent_ns as f64 * 1e-6,
+                "the KRC is back: same RSI session (same start, Delay and ASPos continue it)"
+            ),
             Event::Follow(Change::StaleHold) => {
                 tracing::warn!("daemon setpoints stale: holding the last correction")
             }

@@ -145,6 +145,7 @@ pub struct Follower {
     axis_map: AxisMap,
     start_deg: [f64; N_JOINTS],
     ak_deg: [f64; N_JOINTS],
+    previous_ak_deg: [f64; N_JOINTS],
     ak_sequence: u64,
     mode: Mode,
     since_fresh: u32,
@@ -160,6 +161,7 @@ impl Follower {
             axis_map,
             start_deg,
             ak_deg: [0.0; N_JOINTS],
+            previous_ak_deg: [0.0; N_JOINTS],
             ak_sequence: 0,
             mode: Mode::NoSetpoint,
             since_fresh: 0,
@@ -170,6 +172,14 @@ impl Follower {
     /// The correction last sent (deg).
     pub fn ak_deg(&self) -> &[f64; N_JOINTS] {
         &self.ak_deg
+    }
+
+    /// Whether `aspos_deg` is where the KRC holds the robot with one of the last two
+    /// corrections sent (start + AK; the last reply may not have reached it), to `tol_deg`.
+    pub fn holds_at(&self, aspos_deg: &[f64; N_JOINTS], tol_deg: f64) -> bool {
+        [&self.ak_deg, &self.previous_ak_deg]
+            .iter()
+            .any(|ak| (0..N_JOINTS).all(|i| (aspos_deg[i] - (self.start_deg[i] + ak[i])).abs() <= tol_deg))
     }
 
     /// The setpoint behind the last correction sent (0 = none this session).
@@ -250,6 +260,7 @@ impl Follower {
                 }
                 match self.candidate(&q) {
                     Ok(ak) => {
+                        self.previous_ak_deg = self.ak_deg;
                         self.ak_deg = ak;
                         self.ak_sequence = seq;
                         None
@@ -274,6 +285,7 @@ impl Follower {
                 match self.candidate(&q) {
                     Ok(ak) => {
                         let was = self.mode;
+                        self.previous_ak_deg = self.ak_deg;
                         self.ak_deg = ak;
                         self.ak_sequence = seq;
                         self.mode = Mode::Following;

@@ -116,6 +116,9 @@ pub enum KukaError {
 
 const RX_CAPACITY: usize = 2048;
 const LIMIT_SLACK: f64 = 0.01;
+/// ASPos against start + AK: the documents' decimals (RSI's Precision, 4 by default, and
+/// our 6) apart.
+const ASPOS_TOL_DEG: f64 = 1e-3;
 
 fn histogram() -> Histogram<u64> {
     Histogram::new_with_bounds(1, 10_000_000_000, 3).expect("static bounds")
@@ -309,6 +312,7 @@ pub fn run(
         rsi.krc_address,
         rsi.max_ipoc_jump_cycles,
         rsi.krc_silence_cycles,
+        (rsi.session_end_s / opts.speed * 1e9) as u64,
         rsi.cycle_s,
         wall_cycle_ns,
         rsi.velocity_filter_s,
@@ -361,11 +365,11 @@ pub fn run(
         let (n, from) = match got {
             Ok(x) => x,
             Err(_) => {
-                // No datagram this cycle: has the KRC gone?
+                // No datagram this cycle: has the KRC gone? (The correction state is kept
+                // while the session may resume: see `Session`.)
                 if session.check_silence(t_in) {
                     log.send(Event::SessionEnded { answered: answered_in_session });
                     answered_in_session = 0;
-                    follower = None;
                 }
                 if session.has_measurement() && t_in.saturating_sub(last_state_ns) >= wall_cycle_ns {
                     // Still a state every cycle: the daemon hears the bridge is alive and what
@@ -428,7 +432,10 @@ pub fn run(
                 continue;
             }
         };
-        let accepted = match session.accept(&frame, &from, t_in) {
+        // In a session that resumes, the KRC still commands start + the AK it last applied.
+        let held_start =
+            |aspos: &[f64; N_JOINTS]| follower.as_ref().is_some_and(|f| f.holds_at(aspos, ASPOS_TOL_DEG));
+        let accepted = match session.accept(&frame, &from, t_in, held_start) {
             Ok(a) => a,
             Err(why) => {
                 reject(&mut report, Rejection::Foreign(why), why == Foreign::Ipoc);
@@ -444,6 +451,8 @@ pub fn run(
             follower = Some(Follower::new(bounds, robot.axis_map, frame.aspos_deg));
             answered_in_session = 0;
             log.send(Event::SessionStarted(from, frame.aspos_deg));
+        } else if accepted.resumed_after_ns > 0 {
+            log.send(Event::SessionResumed { silent_ns: accepted.resumed_after_ns });
         }
         let f = follower.as_mut().expect("a session has a follower");
         if shutdown_deadline.is_none() {

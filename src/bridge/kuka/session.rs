@@ -2,9 +2,12 @@
 //! to the session, when the session ended, the KRC's late-packet counter, and the measured
 //! joint state from `AIPos`.
 //!
-//! A session begins with the first acceptable datagram and ends after `krc_silence_cycles`
-//! cycles without one (drives off, E-stop, RSI_OFF, or the KRC's own RSI timeout). Within a
-//! session the sender's address is fixed (the configured `krc_address`, else the first
+//! A session begins with the first acceptable datagram. After `krc_silence_cycles` cycles
+//! without one (drives off, E-stop, RSI_OFF, the KRC's own RSI timeout, a lost link) it is
+//! suspended: not live, `ENABLED` cleared, its start and correction kept. Datagrams that come
+//! back within `session_end` resume it — unless their `Delay` counter went back (RSI_ON resets
+//! it) or the caller finds their ASPos is not the held correction's; later ones, or those,
+//! begin a new session. Within a session the sender's address is fixed (the configured `krc_address`, else the first
 //! sender); the source port is not (it is ephemeral: the reply goes to each datagram's
 //! own). An IPOC must be newer than the last and at most `max_ipoc_jump_cycles` IPOC steps
 //! ahead (the step is the smallest advance seen this session, whatever unit the KRC counts in).
@@ -33,6 +36,10 @@ pub struct Session {
     configured_krc: Option<IpAddr>,
     max_jump: u64,
     silence_ns: u64,
+    session_end_ns: u64,
+    /// A suspended session that may still resume.
+    suspended: bool,
+    wall_cycle_ns: u64,
     filter_tau_s: f64,
     cycle_s: f64,
     axis_map: AxisMap,
@@ -54,6 +61,8 @@ pub struct Session {
 pub struct Accepted {
     /// It began a new session.
     pub new_session: bool,
+    /// It resumed a suspended session after this many ns of silence (0: it did not).
+    pub resumed_after_ns: u64,
 }
 
 impl Session {
@@ -63,6 +72,7 @@ impl Session {
         krc: Option<IpAddr>,
         max_ipoc_jump_cycles: u32,
         silence_cycles: u32,
+        session_end_ns: u64,
         cycle_s: f64,
         wall_cycle_ns: u64,
         filter_tau_s: f64,
@@ -72,6 +82,9 @@ impl Session {
             configured_krc: krc,
             max_jump: max_ipoc_jump_cycles as u64,
             silence_ns: silence_cycles as u64 * wall_cycle_ns,
+            session_end_ns,
+            suspended: false,
+            wall_cycle_ns: wall_cycle_ns.max(1),
             filter_tau_s,
             cycle_s,
             axis_map,
@@ -104,19 +117,37 @@ impl Session {
         self.sessions
     }
 
-    /// Ends the session if the KRC has been silent too long; true if it just ended.
+    /// Suspends the session if the KRC has been silent too long, and ends a suspended one
+    /// after `session_end`; true if it was just suspended.
     pub fn check_silence(&mut self, now_ns: u64) -> bool {
-        if self.live && now_ns.saturating_sub(self.last_rx_ns) > self.silence_ns {
+        let silent_ns = now_ns.saturating_sub(self.last_rx_ns);
+        if self.suspended && silent_ns > self.session_end_ns {
+            self.end();
+        }
+        if self.live && silent_ns > self.silence_ns {
             self.live = false;
+            self.suspended = true;
             self.qd_rad_s = [0.0; N_JOINTS];
+            return true;
+        }
+        false
+    }
+
+    /// Whether a suspended session may still resume.
+    pub fn suspended(&self) -> bool {
+        self.suspended
+    }
+
+    /// The suspended session is over: the next datagram begins a new one.
+    pub fn end(&mut self) {
+        if self.suspended {
+            self.suspended = false;
             self.delay_closed += self.delay_current;
             self.delay_current = 0;
             if self.configured_krc.is_none() {
                 self.krc = None;
             }
-            return true;
         }
-        false
     }
 
     /// Whether `from` may be the KRC (before parsing: a stranger's bytes are not read).
@@ -124,13 +155,28 @@ impl Session {
         self.krc.is_none_or(|k| k == from.ip())
     }
 
-    /// Takes a parsed datagram from `from` received at `now_ns`.
-    pub fn accept(&mut self, frame: &RobFrame, from: &SocketAddr, now_ns: u64) -> Result<Accepted, Foreign> {
+    /// Takes a parsed datagram from `from` received at `now_ns`. `held_start(aspos)` says
+    /// whether a datagram's ASPos is where the suspended session's correction holds the robot
+    /// (start + the last AK): if not, the KRC switched RSI on anew, elsewhere.
+    pub fn accept(
+        &mut self,
+        frame: &RobFrame,
+        from: &SocketAddr,
+        now_ns: u64,
+        held_start: impl Fn(&[f64; N_JOINTS]) -> bool,
+    ) -> Result<Accepted, Foreign> {
         self.check_silence(now_ns);
         if !self.sender_ok(from) {
             return Err(Foreign::Sender);
         }
-        let new_session = !self.live;
+        // RSI_ON resets the KRC's late-packet counter: a smaller one is a new session.
+        if self.suspended
+            && (frame.delay.is_some_and(|d| d < self.delay_current) || !held_start(&frame.aspos_deg))
+        {
+            self.end();
+        }
+        let resumed_after_ns = if self.suspended { now_ns.saturating_sub(self.last_rx_ns).max(1) } else { 0 };
+        let new_session = !self.live && !self.suspended;
         let mut steps = 1u64;
         if !new_session {
             if frame.ipoc <= self.last_ipoc {
@@ -138,19 +184,22 @@ impl Session {
             }
             let d = frame.ipoc - self.last_ipoc;
             if let Some(step) = self.ipoc_step {
-                if d > step.saturating_mul(self.max_jump) {
+                // After a silence the IPOC has advanced by the cycles that passed, too.
+                let silent_cycles = resumed_after_ns / self.wall_cycle_ns;
+                if d > step.saturating_mul(self.max_jump.saturating_add(silent_cycles)) {
                     return Err(Foreign::Ipoc);
                 }
                 steps = (d as f64 / step as f64).round().max(1.0) as u64;
             }
             self.ipoc_step = Some(self.ipoc_step.map_or(d, |s| s.min(d)));
         } else {
-            self.live = true;
             self.krc = Some(from.ip());
             self.ipoc_step = None;
             self.sessions += 1;
             self.delay_current = 0;
         }
+        self.live = true;
+        self.suspended = false;
         self.last_ipoc = frame.ipoc;
         self.last_rx_ns = now_ns;
         if let Some(d) = frame.delay {
@@ -161,7 +210,7 @@ impl Session {
             self.delay_current = d;
         }
         let q = self.axis_map.q_rad_from_axes_deg(&frame.aipos_deg);
-        if new_session || !self.have_q {
+        if new_session || resumed_after_ns > 0 || !self.have_q {
             self.qd_rad_s = [0.0; N_JOINTS];
         } else {
             let dt = steps as f64 * self.cycle_s;
@@ -173,7 +222,7 @@ impl Session {
         }
         self.q_rad = q;
         self.have_q = true;
-        Ok(Accepted { new_session })
+        Ok(Accepted { new_session, resumed_after_ns })
     }
 
     /// Measured joint positions (rad), from the last AIPos.
@@ -214,7 +263,7 @@ mod tests {
     const MS: u64 = 1_000_000;
 
     fn session(tau: f64) -> Session {
-        Session::new(None, 10, 5, 0.004, 4 * MS, tau, MAP)
+        Session::new(None, 10, 5, 200 * MS, 0.004, 4 * MS, tau, MAP)
     }
 
     #[test]
@@ -222,31 +271,71 @@ mod tests {
         let mut s = session(0.0);
         let krc: SocketAddr = "10.0.0.2:6008".parse().unwrap();
         let other: SocketAddr = "10.0.0.3:6008".parse().unwrap();
-        assert_eq!(s.accept(&frame(0.0, 0, 100), &krc, 0), Ok(Accepted { new_session: true }));
+        assert_eq!(
+            s.accept(&frame(0.0, 0, 100), &krc, 0, |_| true),
+            Ok(Accepted { new_session: true, resumed_after_ns: 0 })
+        );
         // Another port of the KRC is fine (ephemeral), another host is not.
         assert_eq!(
-            s.accept(&frame(0.0, 0, 104), &"10.0.0.2:7000".parse().unwrap(), 4 * MS),
-            Ok(Accepted { new_session: false })
+            s.accept(&frame(0.0, 0, 104), &"10.0.0.2:7000".parse().unwrap(), 4 * MS, |_| true),
+            Ok(Accepted { new_session: false, resumed_after_ns: 0 })
         );
-        assert_eq!(s.accept(&frame(0.0, 0, 108), &other, 8 * MS), Err(Foreign::Sender));
+        assert_eq!(s.accept(&frame(0.0, 0, 108), &other, 8 * MS, |_| true), Err(Foreign::Sender));
         // Old, repeated and far-ahead IPOCs are foreign; step 4 learned, 10 steps allowed.
-        assert_eq!(s.accept(&frame(0.0, 0, 104), &krc, 8 * MS), Err(Foreign::Ipoc));
-        assert_eq!(s.accept(&frame(0.0, 0, 50), &krc, 8 * MS), Err(Foreign::Ipoc));
-        assert_eq!(s.accept(&frame(0.0, 0, 104 + 44), &krc, 8 * MS), Err(Foreign::Ipoc));
-        assert!(s.accept(&frame(0.0, 0, 112), &krc, 8 * MS).is_ok());
-        // 5 cycles of silence end it; the next datagram, from anyone, begins a new one.
+        assert_eq!(s.accept(&frame(0.0, 0, 104), &krc, 8 * MS, |_| true), Err(Foreign::Ipoc));
+        assert_eq!(s.accept(&frame(0.0, 0, 50), &krc, 8 * MS, |_| true), Err(Foreign::Ipoc));
+        assert_eq!(s.accept(&frame(0.0, 0, 104 + 44), &krc, 8 * MS, |_| true), Err(Foreign::Ipoc));
+        assert!(s.accept(&frame(0.0, 0, 112), &krc, 8 * MS, |_| true).is_ok());
+        // 5 cycles of silence suspend it (the caller clears ENABLED); another host is still
+        // not the KRC while the session may resume ...
         assert!(!s.check_silence(8 * MS + 20 * MS));
         assert!(s.check_silence(8 * MS + 21 * MS));
-        assert!(!s.live());
-        assert_eq!(s.accept(&frame(0.0, 0, 7), &other, 40 * MS), Ok(Accepted { new_session: true }));
+        assert!(!s.live() && s.suspended());
+        assert_eq!(s.accept(&frame(0.0, 0, 7), &other, 40 * MS, |_| true), Err(Foreign::Sender));
+        // ... and after `session_end` (200 ms) it is over: the next datagram, from anyone,
+        // begins a new one.
+        s.check_silence(8 * MS + 201 * MS);
+        assert!(!s.suspended());
+        assert_eq!(s.accept(&frame(0.0, 0, 7), &other, 210 * MS, |_| true), Ok(NEW));
         assert_eq!(s.sessions(), 2);
+    }
+
+    const NEW: Accepted = Accepted { new_session: true, resumed_after_ns: 0 };
+
+    /// The KRC adds AK to where RSI was switched on: datagrams after a short silence (a lost
+    /// link) continue the session and its start; a Delay counter that went back, an ASPos
+    /// that is not the held correction's, or a silence longer than `session_end` mean RSI_ON
+    /// anew, with a new start.
+    #[test]
+    fn a_short_silence_resumes_a_reset_delay_or_another_aspos_begins_anew() {
+        let krc: SocketAddr = "10.0.0.2:6008".parse().unwrap();
+        let mut s = session(0.0);
+        s.accept(&frame(0.0, 3, 100), &krc, 0, |_| true).unwrap();
+        s.accept(&frame(0.0, 3, 104), &krc, 4 * MS, |_| true).unwrap();
+        assert!(s.check_silence(30 * MS));
+        // 52 ms later the IPOC is 13 cycles on, beyond the 10 allowed in a running session.
+        let r = s.accept(&frame(0.0, 3, 156), &krc, 56 * MS, |_| true);
+        assert_eq!(r, Ok(Accepted { new_session: false, resumed_after_ns: 52 * MS }));
+        assert!(s.live() && !s.suspended());
+        assert_eq!(s.sessions(), 1);
+        // Delay back to 0: RSI was switched on again.
+        assert!(s.check_silence(56 * MS + 21 * MS));
+        assert_eq!(s.accept(&frame(0.0, 0, 200), &krc, 100 * MS, |_| true), Ok(NEW));
+        assert_eq!(s.peer_late_packets(), 3, "the first session's 3 late packets are kept");
+        // ASPos elsewhere than the held correction: a new session too.
+        assert!(s.check_silence(100 * MS + 21 * MS));
+        assert_eq!(s.accept(&frame(0.0, 0, 240), &krc, 140 * MS, |_| false), Ok(NEW));
+        assert_eq!(s.sessions(), 3);
     }
 
     #[test]
     fn a_configured_krc_is_the_only_sender() {
-        let mut s = Session::new(Some("10.0.0.2".parse().unwrap()), 10, 5, 0.004, 4 * MS, 0.0, MAP);
-        assert_eq!(s.accept(&frame(0.0, 0, 1), &"10.0.0.3:1".parse().unwrap(), 0), Err(Foreign::Sender));
-        assert!(s.accept(&frame(0.0, 0, 1), &"10.0.0.2:1".parse().unwrap(), 0).is_ok());
+        let mut s = Session::new(Some("10.0.0.2".parse().unwrap()), 10, 5, 200 * MS, 0.004, 4 * MS, 0.0, MAP);
+        assert_eq!(
+            s.accept(&frame(0.0, 0, 1), &"10.0.0.3:1".parse().unwrap(), 0, |_| true),
+            Err(Foreign::Sender)
+        );
+        assert!(s.accept(&frame(0.0, 0, 1), &"10.0.0.2:1".parse().unwrap(), 0, |_| true).is_ok());
     }
 
     #[test]
@@ -254,23 +343,25 @@ mod tests {
         let krc: SocketAddr = "10.0.0.2:1".parse().unwrap();
         // Unfiltered: A1 +0.4 deg per 4 ms cycle = 100 deg/s, i.e. q1 = -100 deg/s.
         let mut s = session(0.0);
-        s.accept(&frame(0.0, 2, 4), &krc, 0).unwrap();
-        s.accept(&frame(0.4, 3, 8), &krc, 4 * MS).unwrap();
+        s.accept(&frame(0.0, 2, 4), &krc, 0, |_| true).unwrap();
+        s.accept(&frame(0.4, 3, 8), &krc, 4 * MS, |_| true).unwrap();
         assert!((s.qd_rad_s()[0].to_degrees() + 100.0).abs() < 1e-9, "{:?}", s.qd_rad_s());
         // A lost datagram: IPOC 16 after 8 is two cycles, 0.8 deg over 8 ms is 100 deg/s again.
-        s.accept(&frame(1.2, 3, 16), &krc, 12 * MS).unwrap();
+        s.accept(&frame(1.2, 3, 16), &krc, 12 * MS, |_| true).unwrap();
         assert!((s.qd_rad_s()[0].to_degrees() + 100.0).abs() < 1e-9);
         assert_eq!(s.peer_late_packets(), 3);
-        s.check_silence(100 * MS);
-        s.accept(&frame(1.2, 5, 1), &krc, 100 * MS).unwrap();
+        // Suspended, then over (session_end 200 ms): a new session counts from its own 0.
+        assert!(s.check_silence(100 * MS));
+        s.check_silence(300 * MS);
+        s.accept(&frame(1.2, 5, 1), &krc, 300 * MS, |_| true).unwrap();
         assert_eq!(s.peer_late_packets(), 8);
         // Filtered with tau = 3 cycles: a constant speed is approached, first step a quarter of it.
         let mut f = session(0.012);
-        f.accept(&frame(0.0, 0, 4), &krc, 0).unwrap();
-        f.accept(&frame(0.4, 0, 8), &krc, 4 * MS).unwrap();
+        f.accept(&frame(0.0, 0, 4), &krc, 0, |_| true).unwrap();
+        f.accept(&frame(0.4, 0, 8), &krc, 4 * MS, |_| true).unwrap();
         assert!((f.qd_rad_s()[0].to_degrees() + 25.0).abs() < 1e-9);
         for k in 2..200u64 {
-            f.accept(&frame(0.4 * k as f64, 0, 4 + 4 * k), &krc, 4 * k * MS).unwrap();
+            f.accept(&frame(0.4 * k as f64, 0, 4 + 4 * k), &krc, 4 * k * MS, |_| true).unwrap();
         }
         assert!((f.qd_rad_s()[0].to_degrees() + 100.0).abs() < 1e-6);
     }

@@ -10,7 +10,7 @@ use hdrhistogram::Histogram;
 use orbitrig_ipc::{ServoMode, State, bridge_link, state_flags};
 
 use super::validate::{Rejection, SequenceVerdict, check_sequence};
-use super::{HISTORY, Servo, ServoEvent};
+use super::{Applied, HISTORY, Servo, ServoEvent};
 use crate::model::robot::N_JOINTS;
 
 /// Round trips above this are recorded as this (ns): 60 s, far beyond any stale timeout.
@@ -134,7 +134,7 @@ impl Servo {
             return;
         }
         let followed = self.followed_setpoint(&st.q_rad, st.last_setpoint_sequence);
-        if let Some((r, a)) = self.monitors.tracking(&st.q_rad, &followed) {
+        if let Some((r, a)) = self.monitors.tracking(&st.q_rad, &followed.q_rad) {
             self.react(r, a);
         }
         if applied.mode != ServoMode::Replaying || self.plan.is_none() {
@@ -152,7 +152,8 @@ impl Servo {
         }
         self.ft_suspended = false;
         let Some(plan) = self.plan.as_deref() else { return };
-        let planned = plan.planned_wrench(applied.plan_t_s);
+        // The wrench the robot's measured motion produces is the plan's where the robot is.
+        let planned = plan.planned_wrench(followed.plan_t_s);
         let (gf, gt) = (plan.gamma_m_force_n, plan.gamma_m_torque_nm);
         let tripped = self.monitors.ft(&st.wrench_sensor, &planned, gf, gt);
         if self.monitors.ft_run() == 1 {
@@ -167,19 +168,20 @@ impl Servo {
         }
     }
 
-    /// The setpoint position a measured `q` is judged against: of the setpoints from
+    /// The setpoint a measured `q` is judged against (its position by the tracking monitor,
+    /// its plan time's wrench by Eq. 9's): of the setpoints from
     /// `tracking_lag_cycles` before the named one `acked` up to it (a robot interface's
     /// following delay: a KR C4's AIPos reflects a correction two or three IPO cycles after it
     /// was sent), the closest in the largest joint error; never one sent before the robot was
     /// last disabled. With no lag, the named setpoint.
-    fn followed_setpoint(&self, q: &[f64; N_JOINTS], acked: u64) -> [f64; N_JOINTS] {
+    fn followed_setpoint(&self, q: &[f64; N_JOINTS], acked: u64) -> Applied {
         let distance = |sp: &[f64; N_JOINTS]| {
             (0..N_JOINTS)
                 .map(|i| (q[i] - sp[i]).abs())
                 .fold(0.0, |m: f64, e| if e.is_nan() { f64::INFINITY } else { m.max(e) })
         };
-        let mut best = self.history[(acked as usize) % HISTORY].q_rad;
-        let mut best_distance = distance(&best);
+        let mut best = self.history[(acked as usize) % HISTORY];
+        let mut best_distance = distance(&best.q_rad);
         let earliest = acked
             .saturating_sub(u64::from(self.s.monitors.tracking_lag_cycles))
             .max(self.monitor_from_sequence)
@@ -191,7 +193,7 @@ impl Servo {
             }
             let d = distance(&a.q_rad);
             if d < best_distance {
-                (best, best_distance) = (a.q_rad, d);
+                (best, best_distance) = (*a, d);
             }
         }
         best

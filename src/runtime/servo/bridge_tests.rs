@@ -302,3 +302,22 @@ fn the_tracking_lag_covers_a_following_delay_but_not_a_standing_robot() {
         }
     }
 }
+
+/// The automatic start waits for a valid F/T reading; an operator's start does not.
+#[test]
+fn start_with_ft_waits_for_a_valid_reading() {
+    let (mut servo, mut bot, mut run) = loaded();
+    bot.state.status_flags = ENABLED;
+    drive(&mut servo, &mut bot, 2, None, &mut run);
+    assert_eq!(servo.command(ServoCommand::StartWithFt), Err(CommandError::FtNotValid));
+    assert_eq!(servo.mode(), ServoMode::Idle);
+    bot.state.status_flags = ENABLED | FT_VALID;
+    standing(&mut servo, &mut bot, 1, &mut run);
+    servo.command(ServoCommand::StartWithFt).unwrap();
+    assert_eq!(servo.mode(), ServoMode::Approaching);
+    let (mut servo, mut bot, mut run) = loaded();
+    bot.state.status_flags = ENABLED;
+    drive(&mut servo, &mut bot, 2, None, &mut run);
+    servo.command(ServoCommand::Start).unwrap();
+    assert_eq!(servo.mode(), ServoMode::Approaching);
+}

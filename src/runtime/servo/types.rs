@@ -31,6 +31,10 @@ pub enum ServoCommand {
     Load(Box<ServoPlan>),
     /// Approach the plan's start and replay it.
     Start,
+    /// `Start`, but refused with [`CommandError::FtNotValid`] while the bridge reports no
+    /// valid F/T reading: an automatic start waits for it (a bridge tares its sensor with the
+    /// robot at rest, which a motion already under way would postpone).
+    StartWithFt,
     /// Jerk-limited stop, resumable.
     Pause,
     /// Re-approach the plan state where a pause or a monitor's stop began, then continue
@@ -66,6 +70,9 @@ pub enum CommandError {
         "the bridge reports the robot {0} (status flags {1:#x}); resume or start once it is enabled and fault-free"
     )]
     BridgeDisabled(&'static str, u32),
+    /// The bridge has no valid F/T reading yet (`FT_VALID` clear).
+    #[error("the bridge reports no valid F/T reading yet (FT_VALID clear)")]
+    FtNotValid,
 }
 
 /// Something the servo wants logged; the daemon forwards these to the logger thread.
