@@ -447,7 +447,7 @@ fn wait_reply(
             continue;
         };
         let step = cfg.cycle_ms.max(1);
-        let earlier = |i: u64| i >= first && i < ipoc && (i - first) % step == 0;
+        let earlier = |i: u64| i >= first && i < ipoc && (i - first).is_multiple_of(step);
         match parse_sen(&buf[..n], &cfg.sentype) {
             Ok(sen) if earlier(sen.ipoc) => s.stale_ipoc_replies += 1,
             Ok(sen) if sen.ipoc != ipoc => s.ipoc_mismatches += 1,
