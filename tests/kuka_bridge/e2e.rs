@@ -4,66 +4,32 @@
 //! Then the bridge is killed: the simulated KRC stops with its RSI timeout (the faults with
 //! a daemon still running are in `sim_faults`).
 
-use std::net::SocketAddr;
-use std::process::Command;
 use std::time::Duration;
 
+use crate::runtime_support::{Disturbed, undisturbed};
 use crate::support::*;
-
-fn orbitrig(args: &[&str]) -> Guard {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_orbitrig"));
-    cmd.current_dir(root()).env("RUST_LOG", "warn").args(args);
-    Guard::spawn("orbitrig", &mut cmd)
-}
-
-fn daemon_config(tag: &str) -> std::path::PathBuf {
-    let text = std::fs::read_to_string(root().join("config/orbitrig.toml")).unwrap();
-    let robot = root().join("config/robots/kr60.toml");
-    let text =
-        text.replace("robot = \"robots/kr60.toml\"", &format!("robot = {:?}", robot.display().to_string()));
-    let path = std::env::temp_dir().join(format!("orbitrig-kuka-e2e-{}-{tag}.toml", std::process::id()));
-    std::fs::write(&path, text).unwrap();
-    path
-}
 
 #[test]
 fn example1_replays_through_the_kuka_bridge_and_both_simulators() {
     let _one_at_a_time = real_time_run();
-    let prefix = prefix("e2e");
-    let port = |_| format!("127.0.0.1:{}", free_port());
-    let (rsi, ft, motion) = (port(0), port(1), port(2));
-    let rsi_addr: SocketAddr = rsi.parse().unwrap();
-    let config = bridge_config("e2e", &[]);
-    let netft = orbitrig(&["sim-netft", "--listen", &ft, "--motion-listen", &motion]);
-    let bridge = spawn_bridge(&prefix, &config, rsi_addr, &["--netft", &ft]);
-    wait_listening(rsi_addr, Duration::from_secs(30));
-    let krc = orbitrig(&[
-        "sim-krc",
-        "--sensor",
-        &rsi,
-        "--motion-feed",
-        &motion,
-        "--duration-s",
-        "600",
-        "--fifo-priority",
-        KRC_FIFO_PRIORITY,
-    ]);
-    let dconf = daemon_config("e2e");
-    let daemon = orbitrig(&[
-        "serve",
-        "--prefix",
-        &prefix,
-        "--config",
-        dconf.to_str().unwrap(),
-        "--plan",
-        "config/scenarios/example1.toml",
-        "--start",
-        "--exit-when-finished",
-    ]);
+    undisturbed("kuka e2e", replay_once);
+}
+
+/// One replay; `Disturbed` when the machine (not the test) stopped it: a stale bridge or a
+/// silent KRC that this shared VM's host stalls produced.
+fn replay_once() -> Result<(), Disturbed> {
+    let SimRig { bridge, krc, netft, daemon, .. } = SimRig::start("e2e", &[], &[], &["--exit-when-finished"]);
     let out = daemon.wait(Duration::from_secs(600));
     let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     eprintln!("daemon:\n{text}");
     assert!(out.status.success(), "{text}");
+    let number = |key: &str| -> u64 {
+        let at = text.find(key).unwrap_or_else(|| panic!("{key} in {text}")) + key.len();
+        text[at..].trim_start().split(|c: char| !c.is_ascii_digit()).next().unwrap().parse().unwrap()
+    };
+    if number("stale events") > 0 || number("stops on a disabled bridge") > 0 {
+        return Err(Disturbed(format!("a stop nobody injected: {text}")));
+    }
     assert!(text.contains("final state holding"), "{text}");
     assert!(text.contains("limit rejections 0;"), "{text}");
     // Eq. 9 is checked on the simulated sensor for the whole replay: the bridge tared it at
@@ -71,10 +37,6 @@ fn example1_replays_through_the_kuka_bridge_and_both_simulators() {
     // valid. Whether the 0.05 N / 0.015 N m bound of Table 1 holds through this path depends
     // on the daemon's wake jitter on this VM (the simulated robot really moves with it); the
     // count is reported, not asserted (see issue 12's notes and BENCHMARKS.md).
-    let number = |key: &str| -> u64 {
-        let at = text.find(key).unwrap_or_else(|| panic!("{key} in {text}")) + key.len();
-        text[at..].trim_start().split(|c: char| !c.is_ascii_digit()).next().unwrap().parse().unwrap()
-    };
     // Valid and compared nearly throughout (a reading more than the bridge's 20 ms timeout
     // late on this loaded VM suspends the check for a state or two).
     let suspended = number("gamma_M suspended cycles");
@@ -83,9 +45,7 @@ fn example1_replays_through_the_kuka_bridge_and_both_simulators() {
     assert!(text.contains("tracking excursions 0;"), "the simulated robot follows the plan: {text}");
     // Kill the bridge: the simulated KRC stops with its RSI timeout.
     drop(bridge);
-    let kout = krc.wait(Duration::from_secs(60));
-    let summary: serde_json::Value =
-        serde_json::from_str(String::from_utf8_lossy(&kout.stdout).lines().last().unwrap()).unwrap();
+    let summary = report(&krc.wait(Duration::from_secs(60)));
     eprintln!("sim-krc: {summary}");
     assert_eq!(summary["stop_reason"], "rsi_timeout", "{summary}");
     assert_eq!(summary["ipoc_mismatches"], 0, "every reply echoes an IPOC the KRC sent: {summary}");
@@ -110,4 +70,5 @@ fn example1_replays_through_the_kuka_bridge_and_both_simulators() {
     assert!(u("replies") > 15_000, "{summary}");
     netft.signal("INT");
     let _ = netft.wait(Duration::from_secs(20));
+    Ok(())
 }

@@ -13,6 +13,7 @@ use crate::support::*;
 
 #[test]
 fn bad_datagrams_are_rejected_counted_and_never_answered() {
+    let _one_at_a_time = real_time_run();
     let prefix = prefix("faults");
     // The KRC's address configured, and a long silence timeout: a stall of this test must
     // not end the session (after which any sender may begin the next one).
@@ -133,6 +134,7 @@ fn bad_datagrams_are_rejected_counted_and_never_answered() {
 /// silent bridge. Late packets the KRC counts (`<Delay>`) reach the state.
 #[test]
 fn a_silent_krc_clears_enabled_and_delay_is_surfaced() {
+    let _one_at_a_time = real_time_run();
     let prefix = prefix("silent");
     let config = bridge_config("silent", &[]);
     let rsi: SocketAddr = format!("127.0.0.1:{}", free_port()).parse().unwrap();
@@ -169,6 +171,7 @@ fn a_silent_krc_clears_enabled_and_delay_is_surfaced() {
 /// correction starts from the new start: 0 where the robot stands.
 #[test]
 fn a_short_silence_resumes_the_correction_and_rsi_on_anew_restarts_it() {
+    let _one_at_a_time = real_time_run();
     let prefix = prefix("resume");
     let config = bridge_config("resume", &[("session_end_ms = 1000.0", "session_end_ms = 400.0")]);
     let rsi: SocketAddr = format!("127.0.0.1:{}", free_port()).parse().unwrap();

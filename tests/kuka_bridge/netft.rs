@@ -64,6 +64,7 @@ fn sensor(socket: UdpSocket, counts: [i32; 6], script: Arc<Script>) -> std::thre
 
 #[test]
 fn netft_readings_are_tared_with_the_weight_kept_and_invalidated_on_faults() {
+    let _one_at_a_time = real_time_run();
     let prefix = prefix("netft");
     let sensor_socket = UdpSocket::bind("127.0.0.1:0").unwrap();
     let sensor_addr = sensor_socket.local_addr().unwrap();
@@ -144,6 +145,7 @@ fn netft_readings_are_tared_with_the_weight_kept_and_invalidated_on_faults() {
 /// `--no-netft`: FT_VALID cleared, zeros.
 #[test]
 fn without_netft_the_reading_is_never_valid() {
+    let _one_at_a_time = real_time_run();
     let prefix = prefix("noft");
     let config = bridge_config("noft", &[]);
     let rsi: SocketAddr = format!("127.0.0.1:{}", free_port()).parse().unwrap();

@@ -98,6 +98,7 @@ fn setup(tag: &str, wide_step: bool) -> (String, Guard, Krc) {
 /// and the state carries q from AIPos with the KR60's signs.
 #[test]
 fn the_correction_follows_the_daemon_at_1_khz_and_250_hz() {
+    let _one_at_a_time = real_time_run();
     for rate_hz in [1000.0, 250.0] {
         let (prefix, bridge, krc) = setup(&format!("follow{}", rate_hz as u32), true);
         let first = first_reply(&krc, 1000);
@@ -157,6 +158,7 @@ fn the_correction_follows_the_daemon_at_1_khz_and_250_hz() {
 /// setpoints continue from the held position. A jump while following is refused: FAULT.
 #[test]
 fn stale_setpoints_hold_and_a_jump_is_never_sent() {
+    let _one_at_a_time = real_time_run();
     let (prefix, bridge, krc) = setup("stale", false);
     let first = first_reply(&krc, 10);
     std::thread::sleep(Duration::from_millis(100));
@@ -233,6 +235,7 @@ fn stale_setpoints_hold_and_a_jump_is_never_sent() {
 /// most about 1 s, then exits 0; the states it publishes meanwhile have ENABLED cleared.
 #[test]
 fn sigterm_answers_with_the_held_correction_then_exits() {
+    let _one_at_a_time = real_time_run();
     let (prefix, mut bridge, krc) = setup("term", true);
     let first = first_reply(&krc, 100);
     let mut daemon = Daemon::open(&prefix);

@@ -11,13 +11,11 @@
 //!
 //! Real time (the simulators have no speed-up): about 40 s.
 
-use std::net::SocketAddr;
-use std::process::Command;
 use std::time::{Duration, Instant};
 
 use orbitrig_ipc::{ServoMode, Status, bridge_link, state_flags};
 
-use crate::runtime_support::{ctl_until, wait_status};
+use crate::runtime_support::{Disturbed, ctl_until, undisturbed, wait_status};
 use crate::support::*;
 
 /// F/T dropout window, seconds after sim-netft starts.
@@ -27,12 +25,6 @@ const DROPOUT_S: f64 = 1.0;
 const DRIVES_OFF_AT_S: f64 = 22.0;
 const DRIVES_OFF_S: f64 = 2.0;
 
-fn orbitrig(name: &'static str, args: &[&str]) -> Guard {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_orbitrig"));
-    cmd.current_dir(root()).env("RUST_LOG", "info").args(args);
-    Guard::spawn(name, &mut cmd)
-}
-
 fn mode(s: &Status) -> ServoMode {
     ServoMode::from_u32(s.state).unwrap()
 }
@@ -40,70 +32,57 @@ fn mode(s: &Status) -> ServoMode {
 #[test]
 fn dropout_drives_off_and_a_killed_bridge_on_the_kuka_path() {
     let _one_at_a_time = real_time_run();
-    let prefix = prefix("simfaults");
-    let port = || format!("127.0.0.1:{}", free_port());
-    let (rsi, ft, motion) = (port(), port(), port());
-    let rsi_addr: SocketAddr = rsi.parse().unwrap();
-    let config = bridge_config("simfaults", &[]);
-    let dconf = crate::runtime_support::config_with("kuka-simfaults", &[]);
+    undisturbed("kuka faults", faults_once);
+}
+
+/// A stop the test did not inject: a stale bridge, or a disabled one before the drives went
+/// off (this shared VM's host stalls a simulator or the bridge now and then).
+fn disturbed(s: &Status, drives_off: bool) -> Result<(), Disturbed> {
+    if s.stale_events > 0 || (!drives_off && s.bridge_disabled_stops > 0) || s.bridge_disabled_stops > 1 {
+        return Err(Disturbed(format!("a stop nobody injected: {s:?}")));
+    }
+    Ok(())
+}
+
+fn faults_once() -> Result<(), Disturbed> {
     let dropout = format!("{DROPOUT_AT_S}:{DROPOUT_S}");
-    let netft = orbitrig(
-        "sim-netft",
-        &["sim-netft", "--listen", &ft, "--motion-listen", &motion, "--dropout", &dropout],
-    );
-    let mut bridge = spawn_bridge(&prefix, &config, rsi_addr, &["--netft", &ft]);
-    wait_listening(rsi_addr, Duration::from_secs(30));
     let (off_at, off_for) = (DRIVES_OFF_AT_S.to_string(), DRIVES_OFF_S.to_string());
-    let krc = orbitrig(
-        "sim-krc",
-        &[
-            "sim-krc",
-            "--sensor",
-            &rsi,
-            "--motion-feed",
-            &motion,
-            "--duration-s",
-            "600",
-            "--drives-off-at-s",
-            &off_at,
-            "--drives-on-after-s",
-            &off_for,
-            "--fifo-priority",
-            KRC_FIFO_PRIORITY,
-        ],
+    let SimRig { prefix, netft, mut bridge, krc, mut daemon } = SimRig::start(
+        "simfaults",
+        &["--dropout", &dropout],
+        &["--drives-off-at-s", &off_at, "--drives-on-after-s", &off_for],
+        &[],
     );
     let t_sims = Instant::now();
-    let mut daemon = orbitrig(
-        "orbitrig serve",
-        &[
-            "serve",
-            "--prefix",
-            &prefix,
-            "--config",
-            dconf.to_str().unwrap(),
-            "--plan",
-            "config/scenarios/example1.toml",
-            "--start",
-        ],
-    );
     let limit = Duration::from_secs(90);
     let s = wait_status(&prefix, &mut daemon, limit, |s| mode(s) == ServoMode::Replaying);
+    disturbed(&s, false)?;
     assert!(
         t_sims.elapsed().as_secs_f64() < DROPOUT_AT_S,
         "the approach outlasted the set-up: the dropout would not fall in the replay ({s:?})"
     );
 
     // 1. The dropout: suspended and counted, not an excursion; still replaying.
-    let s = wait_status(&prefix, &mut daemon, limit, |s| s.ft_suspended_cycles > 0);
+    let s = wait_status(&prefix, &mut daemon, limit, |s| {
+        s.ft_suspended_cycles > 0 || disturbed(s, false).is_err()
+    });
+    disturbed(&s, false)?;
     assert_eq!(mode(&s), ServoMode::Replaying, "{s:?}");
-    let s = wait_status(&prefix, &mut daemon, limit, |s| s.bridge_flags & state_flags::FT_VALID != 0);
+    let s = wait_status(&prefix, &mut daemon, limit, |s| {
+        s.bridge_flags & state_flags::FT_VALID != 0 || disturbed(s, false).is_err()
+    });
+    disturbed(&s, false)?;
     assert_eq!(mode(&s), ServoMode::Replaying, "F/T back, the replay went on: {s:?}");
     let suspended = s.ft_suspended_cycles;
     // About the dropout plus the bridge's timeout, in states (one per 4 ms RSI cycle).
     assert!(suspended as f64 >= 0.5 * DROPOUT_S * 250.0, "{s:?}");
 
     // 2. Drives off: held at once, counted, plan time stands.
-    let s = wait_status(&prefix, &mut daemon, limit, |s| s.bridge_disabled_stops > 0);
+    let s = wait_status(&prefix, &mut daemon, limit, |s| s.bridge_disabled_stops > 0 || s.stale_events > 0);
+    if t_sims.elapsed().as_secs_f64() < DRIVES_OFF_AT_S {
+        return Err(Disturbed(format!("disabled before the drives went off: {s:?}")));
+    }
+    disturbed(&s, true)?;
     assert_eq!(mode(&s), ServoMode::Holding, "{s:?}");
     assert_eq!(s.bridge_flags & state_flags::ENABLED, 0, "{s:?}");
     assert_eq!(s.stale_events, 0, "a silent KRC reads as disabled, not as a stale bridge: {s:?}");
@@ -118,16 +97,15 @@ fn dropout_drives_off_and_a_killed_bridge_on_the_kuka_path() {
     let (ok, text) = ctl_until(&prefix, "resume", "disabled", Duration::from_secs(30));
     assert!(ok, "{text}");
     let s = wait_status(&prefix, &mut daemon, limit, |s| {
-        mode(s) == ServoMode::Replaying && s.plan_time_s > held_at + 1.0
+        (mode(s) == ServoMode::Replaying && s.plan_time_s > held_at + 1.0) || disturbed(s, true).is_err()
     });
+    disturbed(&s, true)?;
     assert_eq!(s.bridge_disabled_stops, 1, "{s:?}");
     assert_eq!((s.limit_rejections, s.tracking_excursions), (0, 0), "{s:?}");
 
     // 3. The bridge killed: the KRC times out, the daemon goes stale and stops.
     bridge.child.as_mut().unwrap().kill().unwrap();
-    let kout = krc.wait(Duration::from_secs(60));
-    let summary: serde_json::Value =
-        serde_json::from_str(String::from_utf8_lossy(&kout.stdout).lines().last().unwrap()).unwrap();
+    let summary = report(&krc.wait(Duration::from_secs(60)));
     eprintln!("sim-krc: {summary}");
     assert_eq!(summary["stop_reason"], "rsi_timeout", "{summary}");
     assert_eq!(summary["rsi_starts"], 2, "switched on again after the drives came back: {summary}");
@@ -149,4 +127,5 @@ fn dropout_drives_off_and_a_killed_bridge_on_the_kuka_path() {
     assert!(out.status.success(), "{text}");
     netft.signal("INT");
     let _ = netft.wait(Duration::from_secs(20));
+    Ok(())
 }

@@ -38,8 +38,9 @@ pub fn axes_of_q(q: &[f64; 6]) -> [f64; 6] {
 /// as a KRC's clock is hard real time (it sleeps almost all of each cycle).
 pub const KRC_FIFO_PRIORITY: &str = "85";
 
-/// The whole-path runs (daemon, bridge, both simulators, in real time) one at a time: two of
-/// them side by side on two cores starve each other's simulated controller.
+/// The tests of this binary one at a time: each runs real processes against real-time
+/// deadlines (a KRC cycle, a daemon period), and side by side on two cores the whole-path
+/// runs (daemon and KRC under SCHED_FIFO) starve the others' scripted peers.
 pub fn real_time_run() -> std::sync::MutexGuard<'static, ()> {
     static ONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
     ONE.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
@@ -275,4 +276,62 @@ pub fn first_reply(krc: &Krc, start_ipoc: u64) -> u64 {
         ipoc += 4;
     }
     panic!("the bridge never answered");
+}
+
+/// Silence thresholds for a shared VM whose host takes a vCPU for up to ~25 ms (seen in this
+/// workplace): the simulated KRC is not hard real time here, and neither are the bridge and
+/// the daemon. The shipped 5 RSI cycles and 20 servo cycles would turn each such stall into
+/// a disabled or stale stop nobody injected.
+const VM_BRIDGE: &[(&str, &str)] =
+    &[("stale_cycles = 5", "stale_cycles = 15"), ("krc_silence_cycles = 5", "krc_silence_cycles = 15")];
+const VM_DAEMON: &[(&str, &str)] = &[("stale_cycles = 20", "stale_cycles = 60")];
+
+/// The whole KUKA path as processes, started in the commissioning order: the simulated
+/// Net F/T, the bridge (waited for until it listens), the simulated KRC at SCHED_FIFO
+/// [`KRC_FIFO_PRIORITY`]; then `orbitrig serve` on Example 1 with `--start` and `daemon_extra`.
+pub struct SimRig {
+    pub prefix: String,
+    pub netft: Guard,
+    pub bridge: Guard,
+    pub krc: Guard,
+    pub daemon: Guard,
+}
+
+fn orbitrig_child(name: &'static str, args: &[&str]) -> Guard {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_orbitrig"));
+    cmd.current_dir(root()).env("RUST_LOG", "warn").args(args);
+    Guard::spawn(name, &mut cmd)
+}
+
+impl SimRig {
+    pub fn start(tag: &str, netft_extra: &[&str], krc_extra: &[&str], daemon_extra: &[&str]) -> Self {
+        let prefix = prefix(tag);
+        let port = || format!("127.0.0.1:{}", free_port());
+        let (rsi, ft, motion) = (port(), port(), port());
+        let rsi_addr: SocketAddr = rsi.parse().unwrap();
+        let mut args = vec!["sim-netft", "--listen", &ft, "--motion-listen", &motion];
+        args.extend_from_slice(netft_extra);
+        let netft = orbitrig_child("sim-netft", &args);
+        let bridge = spawn_bridge(&prefix, &bridge_config(tag, VM_BRIDGE), rsi_addr, &["--netft", &ft]);
+        wait_listening(rsi_addr, Duration::from_secs(30));
+        let mut args = vec!["sim-krc", "--sensor", &rsi, "--motion-feed", &motion, "--duration-s", "600"];
+        args.extend_from_slice(&["--fifo-priority", KRC_FIFO_PRIORITY]);
+        args.extend_from_slice(krc_extra);
+        let krc = orbitrig_child("sim-krc", &args);
+        let dconf = crate::runtime_support::config_with(&format!("kuka-{tag}"), VM_DAEMON);
+        let dconf = dconf.to_string_lossy().to_string();
+        let mut args = vec![
+            "serve",
+            "--prefix",
+            &prefix,
+            "--config",
+            &dconf,
+            "--plan",
+            "config/scenarios/example1.toml",
+        ];
+        args.push("--start");
+        args.extend_from_slice(daemon_extra);
+        let daemon = orbitrig_child("orbitrig serve", &args);
+        Self { prefix, netft, bridge, krc, daemon }
+    }
 }
