@@ -161,6 +161,8 @@ pub fn replay(
         "interrupted (Ctrl-C): stopped with a jerk-limited ramp"
     } else if reached >= duration {
         "finished"
+    } else if report.counters.bridge_disabled_stops > 0 {
+        "stopped before the end: the bridge reported the robot disabled or faulted (see below; `ctl resume` would go on)"
     } else {
         "stopped before the end by a monitor (see below)"
     };

@@ -126,7 +126,9 @@ pub fn logger(rx: Receiver<Event>) {
     let mut rejected = 0u64;
     let mut last: Option<(Rejection, SocketAddr, bool)> = None;
     let mut since = Instant::now();
+    // Counters that can rise every cycle on a loaded host: logged at most once a second.
     let mut superseded_logged: Option<Instant> = None;
+    let mut peer_late_logged: Option<Instant> = None;
     let flush = |rejected: &mut u64, last: &Option<(Rejection, SocketAddr, bool)>| {
         if *rejected > 0
             && let Some((why, from, krc)) = last
@@ -220,7 +222,12 @@ pub fn logger(rx: Receiver<Event>) {
                 tracing::info!("F/T tared at rest: offset {offset:?} (model wrench kept)")
             }
             Event::TareWaiting => tracing::info!("F/T tare waiting for RSI and the robot at rest"),
-            Event::PeerLate(total) => tracing::warn!(total, "the KRC counted late replies (<Delay>)"),
+            Event::PeerLate(total) => {
+                if peer_late_logged.is_none_or(|t: Instant| t.elapsed() >= Duration::from_secs(1)) {
+                    peer_late_logged = Some(Instant::now());
+                    tracing::warn!(total, "the KRC counted late replies (<Delay>)");
+                }
+            }
             Event::ShuttingDown => {
                 tracing::info!("stopping: holding the correction until the KRC stops (at most 1 s)")
             }
