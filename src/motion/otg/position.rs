@@ -420,7 +420,7 @@ fn step1_families(
                 // in it: one without cruise peaks below v_max, and the distance of an
                 // accelerate-decelerate profile grows with its peak velocity, so it falls short
                 // of the target. The remaining families of this direction are skipped (checked
-                // against `step1_exhaustive` on random and extreme cases, tests/otg_step1.rs).
+                // against `step1_exhaustive` on random and extreme cases, tests/otg/step1.rs).
                 if out.len > before && !exhaustive {
                     continue;
                 }

@@ -132,7 +132,7 @@ pub struct Trajectory<const N: usize> {
     pub profiles: [Profile; N],
     pub duration_s: f64,
     /// False when no common duration was found and every DOF took its own minimal duration
-    /// (step 2 failed for every candidate duration; measured rate in `tests/otg_random.rs`).
+    /// (step 2 failed for every candidate duration; measured rate in `tests/otg/random.rs`).
     pub synchronized: bool,
 }
 
