@@ -137,7 +137,11 @@ impl Servo {
         if let Some((r, a)) = self.monitors.tracking(&st.q_rad, &followed.q_rad) {
             self.react(r, a);
         }
-        if applied.mode != ServoMode::Replaying || self.plan.is_none() {
+        // Eq. 9 compares a replayed motion only: an approach's wrench is not the plan's.
+        if applied.mode != ServoMode::Replaying
+            || followed.mode != ServoMode::Replaying
+            || self.plan.is_none()
+        {
             return;
         }
         if st.status_flags & state_flags::FT_VALID == 0 {
