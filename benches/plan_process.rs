@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use orbitrig::config::plan_file::{FileIdentity, plan_file_from_outcome, with_singular, write_plan_file};
+use orbitrig::config::plan_file::{FileIdentity, sealed_plan, write_atomic};
 use orbitrig::config::robot::load_robot;
 use orbitrig::config::scenario::load_scenario;
 use orbitrig::plan::Planner;
@@ -75,11 +75,9 @@ fn in_process(scenario: &Path, out: &Path) -> Duration {
     let (outcome, singular) = plan_scenario(&planner, None, &s.singular, |_| {}).unwrap();
     let sid = FileIdentity::of(scenario, &std::fs::read(scenario).unwrap());
     let rid = FileIdentity::of(&s.robot_file, &std::fs::read(&s.robot_file).unwrap());
-    let mut file = plan_file_from_outcome(&outcome, &s, &robot, &sid, &rid).unwrap();
-    if let Some(x) = &singular {
-        file = with_singular(file, x).unwrap();
-    }
-    write_plan_file(out, &file).unwrap();
+    // As `orbitrig plan`: one seal, its text written as it is.
+    let sealed = sealed_plan(&outcome, &s, &robot, &sid, &rid, singular.as_ref()).unwrap();
+    write_atomic(out, &sealed.text).unwrap();
     t0.elapsed()
 }
 

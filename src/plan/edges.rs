@@ -323,7 +323,9 @@ impl EnergyGraph {
             }
             (e, d, counts)
         };
-        let pairs = super::par::map_indexed(n_pairs, threads, judge_pair);
+        // Pairs differ in cost (node counts, how early edges are cut): hand them out one at
+        // a time rather than in two fixed halves.
+        let pairs = super::par::map_dynamic(n_pairs, threads, judge_pair);
         let mut rejections = Vec::with_capacity(n_pairs);
         for (j, (e, d, counts)) in pairs.into_iter().enumerate() {
             energy.layer_costs_mut(j).copy_from_slice(&e);

@@ -1,11 +1,14 @@
 //! Deterministic data parallelism for the planner's independent evaluations (layers of the
 //! solution space, layer pairs of the graph, candidate fits, trajectory samples, GA
-//! fitness): the index range is cut into contiguous chunks, one per thread, each item is
-//! computed by the same pure function whatever chunk it lands in, and results come back
-//! in index order, so the output is bit-identical for any thread count. Scoped threads
-//! (`std::thread::scope`): nothing outlives the call, nothing is shared mutably.
+//! fitness, plan file sections): the index range is cut into contiguous chunks, one per
+//! thread ([`map_chunks`]), or handed out an item at a time to whichever thread is free
+//! ([`map_dynamic`], for items of very different cost); each item is computed by the same
+//! pure function whatever thread takes it, and results come back in index order, so the
+//! output is bit-identical for any thread count. Scoped threads (`std::thread::scope`):
+//! nothing outlives the call, nothing is shared mutably.
 
 use std::ops::Range;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The planner's default thread count: the machine's parallelism, at most [`MAX_THREADS`].
 pub fn default_threads() -> usize {
@@ -49,6 +52,38 @@ pub fn map_indexed<R: Send>(n: usize, threads: usize, f: impl Fn(usize) -> R + S
     map_chunks(n, threads, 1, |r| r.map(&f).collect::<Vec<_>>()).into_iter().flatten().collect()
 }
 
+/// `f(i)` for every `i` in `0..n`, in order, on up to `threads` threads that each take
+/// the next unclaimed index when they are free: a few expensive items early in the range
+/// do not hold up a whole chunk (order the items biggest first for the best balance).
+pub fn map_dynamic<R: Send>(n: usize, threads: usize, f: impl Fn(usize) -> R + Sync) -> Vec<R> {
+    let workers = threads.max(1).min(n);
+    if workers <= 1 {
+        return (0..n).map(f).collect();
+    }
+    let next = AtomicUsize::new(0);
+    let claim = || {
+        let mut done = Vec::new();
+        loop {
+            // Only the claim is shared; the counter orders nothing else.
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            if i >= n {
+                return done;
+            }
+            done.push((i, f(i)));
+        }
+    };
+    let mut all = std::thread::scope(|s| {
+        let handles: Vec<_> = (1..workers).map(|_| s.spawn(claim)).collect();
+        let mut all = claim();
+        for h in handles {
+            all.extend(h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
+        }
+        all
+    });
+    all.sort_unstable_by_key(|(i, _)| *i);
+    all.into_iter().map(|(_, r)| r).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -72,6 +107,8 @@ mod tests {
         let one = map_indexed(1000, 1, f);
         for threads in 2..5 {
             assert_eq!(map_indexed(1000, threads, f), one);
+            assert_eq!(map_dynamic(1000, threads, f), one);
         }
+        assert_eq!(map_dynamic(0, 3, f), Vec::<f64>::new());
     }
 }

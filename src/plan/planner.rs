@@ -226,24 +226,35 @@ impl<'a> Planner<'a> {
     }
 
     /// Fitted candidates of `paths`, in order, on the planner's threads (the first fit
-    /// error by path order, as a sequential loop would return).
+    /// error by path order, as a sequential loop would return). The splines are cheap; the
+    /// N_traj samples (one RNEA each) are what costs, so each trajectory's samples are cut
+    /// into one range per thread and every (path, range) is one work item: a handful of
+    /// paths then still spreads evenly over the threads.
     fn candidates(
         &self,
         space: &SolutionSpace,
         paths: Vec<GraphPath>,
     ) -> Result<Vec<Candidate>, SplineError> {
-        let fits = super::par::map_indexed(paths.len(), self.threads, |i| {
-            let p = &paths[i];
-            JointSplines::through(space, &p.nodes)
-                .map(|s| (s.max_jerk(), s.sample(&self.dynamics, self.options.n_traj)))
-        });
-        paths
+        let splines =
+            paths.iter().map(|p| JointSplines::through(space, &p.nodes)).collect::<Result<Vec<_>, _>>()?;
+        let n = self.options.n_traj.max(2);
+        let ranges = super::par::chunks(n, self.threads, 128);
+        let items: Vec<(usize, std::ops::Range<usize>)> =
+            (0..splines.len()).flat_map(|i| ranges.iter().map(move |r| (i, r.clone()))).collect();
+        let mut parts = super::par::map_dynamic(items.len(), self.threads, |k| {
+            let (i, r) = &items[k];
+            splines[*i].sample_range(&self.dynamics, n, r.clone())
+        })
+        .into_iter();
+        Ok(paths
             .into_iter()
-            .zip(fits)
-            .map(|(path, fit)| {
-                fit.map(|(max_jerk_rad_s3, trajectory)| Candidate { path, max_jerk_rad_s3, trajectory })
+            .zip(&splines)
+            .map(|(path, s)| Candidate {
+                path,
+                max_jerk_rad_s3: s.max_jerk(),
+                trajectory: JointTrajectory::joined(parts.by_ref().take(ranges.len()).collect()),
             })
-            .collect()
+            .collect())
     }
 
     /// Everything of one N_dis but the baseline π_SL, which only the accepted attempt needs.

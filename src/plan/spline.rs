@@ -101,7 +101,7 @@ impl CubicSpline {
     }
 
     /// Index of the segment containing `t` (clamped to the first and last).
-    fn segment(&self, t: f64) -> usize {
+    pub(super) fn segment(&self, t: f64) -> usize {
         let n = self.t.len();
         self.t.partition_point(|&k| k <= t).clamp(1, n - 1) - 1
     }
@@ -111,8 +111,8 @@ impl CubicSpline {
         self.sample_in(self.segment(t), t)
     }
 
-    /// Segment `i`'s cubic evaluated at `t`.
-    fn sample_in(&self, i: usize, t: f64) -> SplineSample {
+    /// Segment `i`'s cubic evaluated at `t` (`sample(t)` is `sample_in(segment(t), t)`).
+    pub(super) fn sample_in(&self, i: usize, t: f64) -> SplineSample {
         let h = self.t[i + 1] - self.t[i];
         let (m0, m1) = (self.m[i], self.m[i + 1]);
         let (y0, y1) = (self.y[i], self.y[i + 1]);

@@ -2,6 +2,8 @@
 //! the chosen nodes, resampled to N_traj points with q, q̇, q̈, jerk, torques and power;
 //! its energy is ∫ Σ|τ·q̇| dt of these samples (trapezoid), the figure every report uses.
 
+use std::ops::Range;
+
 use super::solution_space::SolutionSpace;
 use super::spline::{CubicSpline, SplineError};
 use crate::model::dynamics::{Dynamics, joint_power_w};
@@ -52,8 +54,11 @@ impl JointSplines {
     /// (q, q̇, q̈, jerk) at time `t`.
     pub fn state(&self, t: f64) -> [JointVector; 4] {
         let mut out = [JointVector::zeros(); 4];
+        // Every joint's spline has the same knots (the layer times), so one search finds
+        // the segment for all six.
+        let seg = self.splines[0].segment(t);
         for (i, s) in self.splines.iter().enumerate() {
-            let v = s.sample(t);
+            let v = s.sample_in(seg, t);
             out[0][i] = v.p;
             out[1][i] = v.v;
             out[2][i] = v.a;
@@ -77,20 +82,29 @@ impl JointSplines {
 
     /// Resamples at `n_traj` evenly spaced times of [t_0, t_end], with torques and power.
     pub fn sample(&self, dynamics: &Dynamics, n_traj: usize) -> JointTrajectory {
+        let n = n_traj.max(2);
+        JointTrajectory::joined(vec![self.sample_range(dynamics, n, 0..n)])
+    }
+
+    /// The samples `range` of [`JointSplines::sample`]`(dynamics, n_traj)`, without the
+    /// energy (which needs them all: [`JointTrajectory::joined`]). Each sample depends only
+    /// on its index, so the ranges of one trajectory can be computed on different threads.
+    pub fn sample_range(&self, dynamics: &Dynamics, n_traj: usize, range: Range<usize>) -> JointTrajectory {
         let knots = self.splines[0].knots();
         let (t0, t1) = (knots[0], knots[knots.len() - 1]);
         let n = n_traj.max(2);
+        let m = range.len();
         let mut tr = JointTrajectory {
-            t_s: Vec::with_capacity(n),
-            q_rad: Vec::with_capacity(n),
-            qd_rad_s: Vec::with_capacity(n),
-            qdd_rad_s2: Vec::with_capacity(n),
-            jerk_rad_s3: Vec::with_capacity(n),
-            tau_nm: Vec::with_capacity(n),
-            power_w: Vec::with_capacity(n),
+            t_s: Vec::with_capacity(m),
+            q_rad: Vec::with_capacity(m),
+            qd_rad_s: Vec::with_capacity(m),
+            qdd_rad_s2: Vec::with_capacity(m),
+            jerk_rad_s3: Vec::with_capacity(m),
+            tau_nm: Vec::with_capacity(m),
+            power_w: Vec::with_capacity(m),
             energy_j: 0.0,
         };
-        for k in 0..n {
+        for k in range {
             let t = t0 + (t1 - t0) * k as f64 / (n - 1) as f64;
             let [q, qd, qdd, jerk] = self.state(t);
             let tau = dynamics.inverse_dynamics(&q, &qd, &qdd).total_nm;
@@ -101,6 +115,34 @@ impl JointSplines {
             tr.jerk_rad_s3.push(jerk);
             tr.tau_nm.push(tau);
             tr.power_w.push(joint_power_w(&tau, &qd));
+        }
+        tr
+    }
+}
+
+impl JointTrajectory {
+    /// Consecutive sample ranges of one trajectory joined, with its energy (trapezoid over
+    /// all samples, in order).
+    pub fn joined(parts: Vec<JointTrajectory>) -> JointTrajectory {
+        let mut parts = parts.into_iter();
+        let mut tr = parts.next().unwrap_or_else(|| JointTrajectory {
+            t_s: Vec::new(),
+            q_rad: Vec::new(),
+            qd_rad_s: Vec::new(),
+            qdd_rad_s2: Vec::new(),
+            jerk_rad_s3: Vec::new(),
+            tau_nm: Vec::new(),
+            power_w: Vec::new(),
+            energy_j: 0.0,
+        });
+        for p in parts {
+            tr.t_s.extend(p.t_s);
+            tr.q_rad.extend(p.q_rad);
+            tr.qd_rad_s.extend(p.qd_rad_s);
+            tr.qdd_rad_s2.extend(p.qdd_rad_s2);
+            tr.jerk_rad_s3.extend(p.jerk_rad_s3);
+            tr.tau_nm.extend(p.tau_nm);
+            tr.power_w.extend(p.power_w);
         }
         tr.energy_j = trapezoid(&tr.t_s, &tr.power_w);
         tr

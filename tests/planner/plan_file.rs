@@ -10,7 +10,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 use orbitrig::config::plan_file::{
     FileIdentity, PlanFile, checksum_of, parse_plan_file, plan_file_from_outcome, read_plan_file, render,
-    to_json_text, verify_plan_file, write_plan_file,
+    sealed_plan, to_json_text, verify_plan_file, write_plan_file,
 };
 use orbitrig::config::robot::load_robot;
 use orbitrig::config::scenario::load_scenario;
@@ -168,6 +168,27 @@ fn same_input_gives_a_byte_identical_plan_that_round_trips() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[test]
+fn one_seal_gives_the_file_and_the_text_of_sealing_then_writing() {
+    // `orbitrig plan` seals once and writes the text of that pass: it must be the file
+    // `plan_file_from_outcome` seals and the bytes `write_plan_file` writes for it.
+    let scenario = Path::new(SCENARIO);
+    let s = load_scenario(scenario).unwrap();
+    let robot = load_robot(&s.robot_file).unwrap();
+    let outcome =
+        Planner::new(&robot, &s.motion, s.t_p_s, s.tolerances, s.planner).plan_fixed(N_DIS).unwrap();
+    let sid = FileIdentity::of(scenario, &std::fs::read(scenario).unwrap());
+    let rid = FileIdentity::of(&s.robot_file, &std::fs::read(&s.robot_file).unwrap());
+    let file = plan_file_from_outcome(&outcome, &s, &robot, &sid, &rid).unwrap();
+    let sealed = sealed_plan(&outcome, &s, &robot, &sid, &rid, None).unwrap();
+    assert_eq!(sealed.file, file);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("plan.json");
+    write_plan_file(&path, &file).unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), sealed.text);
+    assert_eq!(to_json_text(&file).as_bytes(), &sealed.text[..]);
 }
 
 /// A written plan's text.

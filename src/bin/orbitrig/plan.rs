@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use orbitrig::config::plan_file::{FileIdentity, plan_file_from_outcome, with_singular, write_plan_file};
+use orbitrig::config::plan_file::{FileIdentity, SealedPlan, sealed_plan, write_atomic};
 use orbitrig::config::reach::unreachable_in_plan;
 use orbitrig::config::robot::load_robot;
 use orbitrig::config::scenario::load_scenario;
@@ -95,11 +95,10 @@ pub fn run(args: &PlanArgs, out: &mut dyn Write) -> anyhow::Result<()> {
     let not_written = |e: orbitrig::config::plan_file::NotFinite| {
         anyhow::anyhow!("{}: {e}; the plan is not written", args.scenario.display())
     };
-    let mut file =
-        plan_file_from_outcome(&outcome, &scenario, &robot, &scenario_id, &robot_id).map_err(not_written)?;
-    if let Some(s) = &singular {
-        file = with_singular(file, s).map_err(not_written)?;
-    }
+    // One seal, and the text from the same pass (written below as it is).
+    let SealedPlan { file, text } =
+        sealed_plan(&outcome, &scenario, &robot, &scenario_id, &robot_id, singular.as_ref())
+            .map_err(not_written)?;
     let violations = &outcome.plan.verification.violations;
     if !violations.is_empty() && !args.allow_violations {
         if !args.quiet || args.json {
@@ -117,7 +116,7 @@ pub fn run(args: &PlanArgs, out: &mut dyn Write) -> anyhow::Result<()> {
         );
     }
     let mut written = Vec::new();
-    write_plan_file(&args.output, &file)?;
+    write_atomic(&args.output, &text)?;
     written.push(args.output.clone());
     if let Some(path) = &args.dump_graph {
         write_graph_dump(path, &outcome.plan, &scenario.motion)?;

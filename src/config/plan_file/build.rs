@@ -5,7 +5,7 @@ use std::path::Path;
 
 use sha2::{Digest, Sha256};
 
-use super::json::{NotFinite, seal};
+use super::json::{NotFinite, seal, seal_text};
 use super::{
     AxisRecord, Baselines, BranchRouteRecord, CandidateRecord, ComparisonRecord, DecouplingRecord,
     ErrorsRecord, FileRecord, MetricsRecord, PLAN_FORMAT, PathNodeRecord, PathRecord, PlanFile,
@@ -164,13 +164,9 @@ fn trajectory_and_wrench(
     let tr = &plan.optimal().trajectory;
     let dynamics = Dynamics::new(robot);
     let n = tr.t_s.len();
-    let mut w = WrenchRecord {
-        planned_force_n: Vec::with_capacity(n),
-        planned_torque_nm: Vec::with_capacity(n),
-        given_force_n: Vec::with_capacity(n),
-        given_torque_nm: Vec::with_capacity(n),
-    };
-    for k in 0..n {
+    // Each sample's wrenches depend on that sample only: computed on the planner's threads,
+    // in order.
+    let rows = crate::plan::par::map_indexed(n, crate::plan::par::default_threads(), |k| {
         let planned = dynamics.wrench_from_joints(&tr.q_rad[k], &tr.qd_rad_s[k], &tr.qdd_rad_s2[k]);
         let g = scenario.motion.sample(tr.t_s[k]);
         let given = wrench_from_motion(
@@ -180,11 +176,15 @@ fn trajectory_and_wrench(
             &g.omega_rad_s,
             &g.alpha_rad_s2,
         );
-        w.planned_force_n.push(arr3(&planned.force_n));
-        w.planned_torque_nm.push(arr3(&planned.torque_nm));
-        w.given_force_n.push(arr3(&given.force_n));
-        w.given_torque_nm.push(arr3(&given.torque_nm));
-    }
+        [arr3(&planned.force_n), arr3(&planned.torque_nm), arr3(&given.force_n), arr3(&given.torque_nm)]
+    });
+    let column = |i: usize| rows.iter().map(|r| r[i]).collect::<Vec<_>>();
+    let w = WrenchRecord {
+        planned_force_n: column(0),
+        planned_torque_nm: column(1),
+        given_force_n: column(2),
+        given_torque_nm: column(3),
+    };
     let rows = |v: &[JointVector]| v.iter().map(arr6).collect::<Vec<_>>();
     let t = TrajectoryRecord {
         t_s: tr.t_s.clone(),
@@ -207,6 +207,46 @@ pub fn plan_file_from_outcome(
     scenario_id: &FileIdentity,
     robot_id: &FileIdentity,
 ) -> Result<PlanFile, NotFinite> {
+    seal(unsealed(outcome, scenario, robot, scenario_id, robot_id))
+}
+
+/// A sealed plan file and its text, exactly what [`super::write_plan_file`] writes for
+/// `file` (write it with [`super::write_atomic`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SealedPlan {
+    /// The plan file, checksummed.
+    pub file: PlanFile,
+    /// Its text.
+    pub text: Vec<u8>,
+}
+
+/// The plan file of `outcome` with the record of its singular planning, if any, sealed
+/// once and rendered in the same pass: the same file as [`plan_file_from_outcome`]
+/// followed by [`with_singular`], and the same text as [`super::write_plan_file`] of it.
+pub fn sealed_plan(
+    outcome: &PlanOutcome,
+    scenario: &Scenario,
+    robot: &Robot,
+    scenario_id: &FileIdentity,
+    robot_id: &FileIdentity,
+    singular: Option<&SingularSummary>,
+) -> Result<SealedPlan, NotFinite> {
+    let mut file = unsealed(outcome, scenario, robot, scenario_id, robot_id);
+    if let Some(s) = singular {
+        file.singular = Some(singular_record(s));
+    }
+    let (file, text) = seal_text(file)?;
+    Ok(SealedPlan { file, text })
+}
+
+/// The plan file of `outcome` before its hashes are filled in.
+fn unsealed(
+    outcome: &PlanOutcome,
+    scenario: &Scenario,
+    robot: &Robot,
+    scenario_id: &FileIdentity,
+    robot_id: &FileIdentity,
+) -> PlanFile {
     let plan = &outcome.plan;
     let tol = &scenario.tolerances;
     let opt = plan.optimal();
@@ -240,7 +280,7 @@ pub fn plan_file_from_outcome(
             nodes: r.path.nodes.clone(),
         })
         .collect();
-    let file = PlanFile {
+    PlanFile {
         format: PLAN_FORMAT.to_string(),
         scenario: scenario_id.record(),
         robot: robot_id.record(),
@@ -269,13 +309,18 @@ pub fn plan_file_from_outcome(
         singular: None,
         section_sha256: Default::default(),
         checksum: String::new(),
-    };
-    seal(file)
+    }
 }
 
 /// `file` with the record of its singular planning, sealed again.
 pub fn with_singular(mut file: PlanFile, s: &SingularSummary) -> Result<PlanFile, NotFinite> {
-    file.singular = Some(SingularRecord {
+    file.singular = Some(singular_record(s));
+    seal(file)
+}
+
+/// The record of a singular planning.
+fn singular_record(s: &SingularSummary) -> SingularRecord {
+    SingularRecord {
         case: match s.case {
             SingularCase::WholeMotion => "whole_motion",
             SingularCase::Stretches => "stretches",
@@ -298,6 +343,5 @@ pub fn with_singular(mut file: PlanFile, s: &SingularSummary) -> Result<PlanFile
         non_singular: s
             .non_singular
             .map(|(energy_j, path_length_deg)| ReferenceRecord { path_length_deg, energy_j }),
-    });
-    seal(file)
+    }
 }

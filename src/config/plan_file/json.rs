@@ -8,6 +8,7 @@ use serde_json::{Map, Value};
 use sha2::{Digest, Sha256};
 
 use super::build::{hex, sha256_hex};
+use super::render::{self, canonical};
 use super::{PLAN_FORMAT, PLAN_FORMAT_V1, PlanFile};
 use crate::config::error::{ConfigError, read_file};
 
@@ -22,86 +23,8 @@ pub struct NotFinite {
 /// Keys not covered by the section hashes.
 const UNHASHED: [&str; 2] = ["checksum", "section_sha256"];
 
-/// Top-level keys in the order a reader expects them (others follow, sorted).
-const TOP_ORDER: [&str; 23] = [
-    "format",
-    "scenario",
-    "robot",
-    "t_p_s",
-    "n_dis",
-    "n_traj",
-    "tolerances",
-    "energy_j",
-    "errors",
-    "violations",
-    "comparison",
-    "singular",
-    "path",
-    "chosen",
-    "alternatives",
-    "baselines",
-    "branch_table",
-    "n_dis_sweep",
-    "trajectory",
-    "wrench",
-    "section_sha256",
-    "checksum",
-    "",
-];
-
-/// A scalar exactly as serde_json prints it (shortest round-trip form for floats), written
-/// straight into `out` (no intermediate string).
-#[inline]
-fn scalar_into(v: &Value, out: &mut Vec<u8>) {
-    // Writing a scalar into a Vec cannot fail.
-    let _ = serde_json::to_writer(&mut *out, v);
-}
-
-/// An object's keys in canonical (byte-wise sorted) order, whatever order the map keeps.
-fn sorted_keys(m: &Map<String, Value>) -> Vec<&String> {
-    let mut keys: Vec<&String> = m.keys().collect();
-    keys.sort_unstable();
-    keys
-}
-
-/// Canonical JSON: keys sorted at every level, no whitespace, numbers as serde_json prints
-/// them (shortest round-trip form). Independent of how the map type orders its keys.
-fn canonical_into(v: &Value, out: &mut Vec<u8>) {
-    match v {
-        Value::Object(m) => {
-            out.push(b'{');
-            for (i, k) in sorted_keys(m).into_iter().enumerate() {
-                if i > 0 {
-                    out.push(b',');
-                }
-                let _ = serde_json::to_writer(&mut *out, k);
-                out.push(b':');
-                canonical_into(&m[k.as_str()], out);
-            }
-            out.push(b'}');
-        }
-        Value::Array(a) => {
-            out.push(b'[');
-            for (i, x) in a.iter().enumerate() {
-                if i > 0 {
-                    out.push(b',');
-                }
-                canonical_into(x, out);
-            }
-            out.push(b']');
-        }
-        other => scalar_into(other, out),
-    }
-}
-
-fn canonical(v: &Value) -> Vec<u8> {
-    let mut s = Vec::new();
-    canonical_into(v, &mut s);
-    s
-}
-
 /// sha256 of the canonical JSON of an object whose top-level values are already in
-/// canonical form (`parts`, sorted by key): the same bytes as [`canonical_into`] of the
+/// canonical form (`parts`, sorted by key): the same bytes as [`render::canonical_into`] of the
 /// object, hashed without joining them.
 fn object_sha256<'a>(parts: impl IntoIterator<Item = (&'a str, &'a [u8])>) -> String {
     let mut h = Sha256::new();
@@ -177,115 +100,43 @@ fn to_value(file: &PlanFile) -> Value {
     serde_json::to_value(file).unwrap_or(Value::Null)
 }
 
-/// Fills in the section hashes and the checksum: one serialisation, one canonical pass per
-/// section, each section's bytes hashed for its own hash and, in place, for the checksum.
-pub(super) fn seal(mut file: PlanFile) -> Result<PlanFile, NotFinite> {
+/// Fills in the section hashes and the checksum: one serialisation and one walk that
+/// renders every section in both forms ([`super::render`]); each section's canonical bytes
+/// are hashed for its own hash and, in place, for the checksum.
+pub(super) fn seal(file: PlanFile) -> Result<PlanFile, NotFinite> {
+    seal_text(file).map(|(f, _)| f)
+}
+
+/// As [`seal`], with the text of the sealed file (what [`write_plan_file`] writes for it),
+/// from the same walk.
+pub(super) fn seal_text(mut file: PlanFile) -> Result<(PlanFile, Vec<u8>), NotFinite> {
     let v = to_value(&file);
-    if let Some(key) = find_null(&v, "") {
-        return Err(NotFinite { key });
-    }
     let Value::Object(m) = &v else { return Err(NotFinite { key: String::new() }) };
-    let mut parts = canonical_sections(m);
-    file.section_sha256 = section_hashes(&parts);
+    let parts = render::sections(m, &UNHASHED);
+    if parts.iter().any(|(_, r)| r.null) {
+        return Err(NotFinite { key: find_null(&v, "").unwrap_or_default() });
+    }
+    let threads = crate::plan::par::default_threads();
+    let hashes = crate::plan::par::map_dynamic(parts.len(), threads, |i| sha256_hex(&parts[i].1.canonical));
+    file.section_sha256 = parts.iter().zip(hashes).map(|((k, _), h)| ((*k).to_string(), h)).collect();
     // The checksum covers the section hashes too (every key but itself).
-    parts.insert("section_sha256", canonical(&serde_json::json!(file.section_sha256)));
-    file.checksum = format!("sha256:{}", object_sha256(parts.iter().map(|(k, b)| (*k, b.as_slice()))));
-    Ok(file)
-}
-
-/// A value is written on one line when it is a scalar, an array of scalars, or a small
-/// object or array of those.
-fn flat(v: &Value) -> bool {
-    let scalar = |x: &Value| !matches!(x, Value::Array(_) | Value::Object(_));
-    match v {
-        Value::Array(a) => {
-            a.iter().all(scalar) || (a.len() <= 8 && a.iter().all(|x| flat(x) && !x.is_object()))
-        }
-        Value::Object(m) => m.len() <= 8 && m.values().all(|x| scalar(x) || (x.is_array() && flat(x))),
-        _ => true,
-    }
-}
-
-fn inline(v: &Value, out: &mut Vec<u8>) {
-    match v {
-        Value::Object(m) => {
-            out.push(b'{');
-            for (i, k) in sorted_keys(m).into_iter().enumerate() {
-                if i > 0 {
-                    out.extend_from_slice(b", ");
-                }
-                let _ = serde_json::to_writer(&mut *out, k);
-                out.extend_from_slice(b": ");
-                inline(&m[k.as_str()], out);
-            }
-            out.push(b'}');
-        }
-        Value::Array(a) => {
-            out.push(b'[');
-            for (i, x) in a.iter().enumerate() {
-                if i > 0 {
-                    out.extend_from_slice(b", ");
-                }
-                inline(x, out);
-            }
-            out.push(b']');
-        }
-        other => scalar_into(other, out),
-    }
-}
-
-fn pad(out: &mut Vec<u8>, indent: usize) {
-    out.resize(out.len() + 2 * indent, b' ');
-}
-
-fn pretty(v: &Value, indent: usize, top: bool, out: &mut Vec<u8>) {
-    if flat(v) && !(top && v.is_object()) {
-        return inline(v, out);
-    }
-    match v {
-        Value::Object(m) => {
-            let mut keys = sorted_keys(m);
-            if top {
-                let rank = |k: &str| TOP_ORDER.iter().position(|t| *t == k).unwrap_or(TOP_ORDER.len() - 1);
-                keys.sort_by(|a, b| rank(a).cmp(&rank(b)).then(a.cmp(b)));
-            }
-            out.extend_from_slice(b"{\n");
-            for (i, k) in keys.iter().enumerate() {
-                pad(out, indent + 1);
-                let _ = serde_json::to_writer(&mut *out, k);
-                out.extend_from_slice(b": ");
-                pretty(&m[k.as_str()], indent + 1, false, out);
-                out.extend_from_slice(if i + 1 < keys.len() { b",\n" } else { b"\n" });
-            }
-            pad(out, indent);
-            out.push(b'}');
-        }
-        Value::Array(a) => {
-            out.extend_from_slice(b"[\n");
-            for (i, x) in a.iter().enumerate() {
-                pad(out, indent + 1);
-                pretty(x, indent + 1, false, out);
-                out.extend_from_slice(if i + 1 < a.len() { b",\n" } else { b"\n" });
-            }
-            pad(out, indent);
-            out.push(b']');
-        }
-        other => scalar_into(other, out),
-    }
-}
-
-/// `value` as indented JSON bytes with one line per sample; top-level keys in reading order.
-fn render_bytes(value: &Value) -> Vec<u8> {
-    let mut s = Vec::with_capacity(1 << 20);
-    pretty(value, 0, true, &mut s);
-    s.push(b'\n');
-    s
+    let hashes = render::section(&serde_json::json!(file.section_sha256));
+    let mut canon: Vec<(&str, &[u8])> = parts.iter().map(|(k, r)| (*k, r.canonical.as_slice())).collect();
+    canon.push(("section_sha256", &hashes.canonical));
+    canon.sort_unstable_by(|a, b| a.0.cmp(b.0));
+    file.checksum = format!("sha256:{}", object_sha256(canon));
+    let checksum = render::section(&Value::String(file.checksum.clone()));
+    let mut pretty: Vec<(&str, &[u8])> = parts.iter().map(|(k, r)| (*k, r.pretty.as_slice())).collect();
+    pretty.push(("section_sha256", &hashes.pretty));
+    pretty.push(("checksum", &checksum.pretty));
+    let text = render::file_text(&pretty);
+    Ok((file, text))
 }
 
 /// `value` as indented JSON with one line per sample; top-level keys in reading order.
 pub fn render(value: &Value) -> String {
     // Only JSON text was written: always UTF-8.
-    String::from_utf8(render_bytes(value)).unwrap_or_default()
+    String::from_utf8(render::render_bytes(value)).unwrap_or_default()
 }
 
 /// The plan file's text.
@@ -315,7 +166,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ConfigError> {
 
 /// Writes a plan file atomically.
 pub fn write_plan_file(path: &Path, file: &PlanFile) -> Result<(), ConfigError> {
-    write_atomic(path, &render_bytes(&to_value(file)))
+    write_atomic(path, &render::render_bytes(&to_value(file)))
 }
 
 /// Reads and validates a plan file.

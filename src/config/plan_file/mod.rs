@@ -16,11 +16,12 @@
 
 mod build;
 mod json;
+mod render;
 mod verify;
 
 use serde::{Deserialize, Serialize};
 
-pub use build::{FileIdentity, plan_file_from_outcome, sha256_hex, with_singular};
+pub use build::{FileIdentity, SealedPlan, plan_file_from_outcome, sealed_plan, sha256_hex, with_singular};
 pub use json::{
     NotFinite, checksum_of, parse_plan_file, read_plan_file, render, to_json_text, write_atomic,
     write_plan_file,

@@ -7,10 +7,8 @@
 //!
 //! The fitness is the hot part (population × generations evaluations of the same cost
 //! structure the DP uses): [`GaFitness`] precomputes everything but the genome and
-//! scores a genome in one pass, and the population is scored on every core with the RNG
-//! kept on one thread, so the run is the same on any machine.
-
-use std::sync::mpsc;
+//! scores a genome in one pass, and the population is scored on every core, while it is
+//! being bred, with the RNG kept on one thread, so the run is the same on any machine.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -241,43 +239,80 @@ impl GaFitness {
     }
 }
 
-/// Fitness of every genome of `pop`, in order, on the calling thread and `workers`.
-fn evaluate(
-    table: &GaFitness,
-    workers: &[Worker],
-    pop: Vec<Vec<f64>>,
-    u: &mut [f64],
-) -> (Vec<Vec<f64>>, Vec<f64>) {
-    let parts = crate::plan::par::chunks(pop.len(), workers.len() + 1, 16);
-    let mut pop = pop;
-    // Hand the later chunks to the workers (last first, so `split_off` peels them off).
-    let mut sent = Vec::with_capacity(parts.len().saturating_sub(1));
-    for (w, r) in workers.iter().zip(&parts[1..]).rev() {
-        let tail = pop.split_off(r.start);
-        if let Err(mpsc::SendError(back)) = w.jobs.send(tail) {
-            // A worker that is gone: its chunk is evaluated here.
-            pop.extend(back);
-            continue;
-        }
-        sent.push(w);
-    }
-    let mut fit: Vec<f64> = pop.iter().map(|g| table.eval(g, u).0).collect();
-    for w in sent.into_iter().rev() {
-        match w.results.recv() {
-            Ok((genomes, f)) => {
-                pop.extend(genomes);
-                fit.extend(f);
-            }
-            Err(_) => std::panic::panic_any("GA fitness worker stopped"),
-        }
-    }
-    (pop, fit)
+/// Genomes scored per job: small enough that the workers start while the breeding thread
+/// is still breeding the rest of the generation, large enough that the queue is no cost.
+const BLOCK: usize = 20;
+
+/// A block of genomes to score: its index in the generation and the genomes.
+type Job = (usize, Vec<Vec<f64>>);
+
+/// A scored block: its index, the genomes and their fitness.
+type Scored = (usize, Vec<Vec<f64>>, Vec<f64>);
+
+/// Genomes and their fitness, in order.
+type Generation = (Vec<Vec<f64>>, Vec<f64>);
+
+/// The fitness evaluation of one generation, overlapped with its breeding: each block of
+/// [`BLOCK`] bred genomes goes into one queue at once; the workers and, when it has bred
+/// the whole generation, the breeding thread take blocks from it, and the scores go back
+/// to their block's place. Every score is the same pure function of its genome, so the
+/// generation is the same whoever scores what.
+struct Scorer<'a> {
+    table: &'a GaFitness,
+    jobs: crossbeam_channel::Sender<Job>,
+    queue: crossbeam_channel::Receiver<Job>,
+    results: crossbeam_channel::Receiver<Scored>,
+    /// Blocks sent this generation.
+    sent: usize,
+    /// Genomes bred but not yet sent.
+    pending: Vec<Vec<f64>>,
 }
 
-/// A fitness worker's channels.
-struct Worker {
-    jobs: mpsc::Sender<Vec<Vec<f64>>>,
-    results: mpsc::Receiver<(Vec<Vec<f64>>, Vec<f64>)>,
+impl Scorer<'_> {
+    /// Adds a bred genome; a full block goes to the queue.
+    fn push(&mut self, genome: Vec<f64>) {
+        self.pending.push(genome);
+        if self.pending.len() == BLOCK {
+            self.flush();
+        }
+    }
+
+    fn flush(&mut self) {
+        if self.pending.is_empty() {
+            return;
+        }
+        let block = std::mem::replace(&mut self.pending, Vec::with_capacity(BLOCK));
+        // The queue's receiver lives in `self`, so sending cannot fail.
+        let _ = self.jobs.send((self.sent, block));
+        self.sent += 1;
+    }
+
+    /// The generation bred so far with its fitness, in breeding order: scores what is left
+    /// in the queue here, then waits for the workers' blocks.
+    fn finish(&mut self, u: &mut [f64]) -> Generation {
+        self.flush();
+        let mut blocks: Vec<Option<Generation>> = (0..self.sent).map(|_| None).collect();
+        let mut done = 0;
+        while let Ok((b, genomes)) = self.queue.try_recv() {
+            let f = genomes.iter().map(|g| self.table.eval(g, u).0).collect();
+            blocks[b] = Some((genomes, f));
+            done += 1;
+        }
+        while done < self.sent {
+            match self.results.recv() {
+                Ok((b, genomes, f)) => blocks[b] = Some((genomes, f)),
+                Err(_) => std::panic::panic_any("GA fitness worker stopped"),
+            }
+            done += 1;
+        }
+        self.sent = 0;
+        let (mut pop, mut fit) = (Vec::new(), Vec::new());
+        for (genomes, f) in blocks.into_iter().flatten() {
+            pop.extend(genomes);
+            fit.extend(f);
+        }
+        (pop, fit)
+    }
 }
 
 /// Runs the GA on the machine's cores; the same result for any thread count.
@@ -290,51 +325,56 @@ pub fn genetic(model: &FdModel, s: &GaSettings) -> GaResult {
 /// only the (pure) fitness evaluations are spread, so the run is the same for any count.
 pub fn genetic_threaded(model: &FdModel, s: &GaSettings, threads: usize) -> GaResult {
     let table = GaFitness::new(model, s);
+    let (jobs, queue) = crossbeam_channel::unbounded::<Job>();
+    let (scored, results) = crossbeam_channel::unbounded::<Scored>();
     std::thread::scope(|scope| {
-        let workers: Vec<Worker> = (1..threads.max(1))
-            .map(|_| {
-                let (jobs, job_rx) = mpsc::channel::<Vec<Vec<f64>>>();
-                let (result_tx, results) = mpsc::channel();
-                let table = &table;
-                scope.spawn(move || {
-                    let mut u = vec![0.0; table.n_samples()];
-                    for genomes in job_rx {
-                        let f: Vec<f64> = genomes.iter().map(|g| table.eval(g, &mut u).0).collect();
-                        if result_tx.send((genomes, f)).is_err() {
-                            break;
-                        }
+        for _ in 1..threads.max(1) {
+            let (queue, scored, table) = (queue.clone(), scored.clone(), &table);
+            scope.spawn(move || {
+                let mut u = vec![0.0; table.n_samples()];
+                // Ends when the breeding thread drops the queue's sender.
+                for (b, genomes) in queue {
+                    let f: Vec<f64> = genomes.iter().map(|g| table.eval(g, &mut u).0).collect();
+                    if scored.send((b, genomes, f)).is_err() {
+                        break;
                     }
-                });
-                Worker { jobs, results }
-            })
-            .collect();
-        run(model, s, &table, &workers)
+                }
+            });
+        }
+        drop(scored);
+        let scorer =
+            Scorer { table: &table, jobs, queue, results, sent: 0, pending: Vec::with_capacity(BLOCK) };
+        run(model, s, scorer)
     })
 }
 
-fn run(model: &FdModel, s: &GaSettings, table: &GaFitness, workers: &[Worker]) -> GaResult {
+fn run(model: &FdModel, s: &GaSettings, mut scorer: Scorer<'_>) -> GaResult {
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let (lo, hi) = s.sigma_range;
     let m = s.control_points.max(2);
     let pop_n = s.population.max(2);
     let mut u = vec![0.0; model.n_samples()];
-    let pop: Vec<Vec<f64>> =
-        (0..pop_n).map(|_| (0..m).map(|_| rng.random_range(lo..=hi)).collect()).collect();
-    let (mut pop, mut fit) = evaluate(table, workers, pop, &mut u);
+    for _ in 0..pop_n {
+        scorer.push((0..m).map(|_| rng.random_range(lo..=hi)).collect());
+    }
+    let (mut pop, mut fit) = scorer.finish(&mut u);
     let mut convergence = Vec::with_capacity(s.generations);
     let sd = s.mutation_sd * (hi - lo);
     let mut order: Vec<usize> = (0..pop_n).collect();
     for _ in 0..s.generations {
         order.sort_by(|&a, &b| fit[a].total_cmp(&fit[b]));
-        let mut next: Vec<Vec<f64>> =
-            order.iter().take(s.elite.min(pop_n)).map(|&i| pop[i].clone()).collect();
+        let elite = s.elite.min(pop_n);
+        for &i in order.iter().take(elite) {
+            scorer.push(pop[i].clone());
+        }
+        let mut bred = elite;
         let pick = |rng: &mut ChaCha8Rng| {
             (0..s.tournament.max(1))
                 .map(|_| rng.random_range(0..pop_n))
                 .min_by(|&a, &b| fit[a].total_cmp(&fit[b]))
                 .unwrap_or(0)
         };
-        while next.len() < pop_n {
+        while bred < pop_n {
             let (a, b) = (pick(&mut rng), pick(&mut rng));
             let mut child = pop[a].clone();
             if rng.random::<f64>() < s.crossover {
@@ -352,9 +392,10 @@ fn run(model: &FdModel, s: &GaSettings, table: &GaFitness, workers: &[Worker]) -
                 }
                 *g = g.clamp(lo, hi);
             }
-            next.push(child);
+            scorer.push(child);
+            bred += 1;
         }
-        (pop, fit) = evaluate(table, workers, next, &mut u);
+        (pop, fit) = scorer.finish(&mut u);
         convergence.push(fit.iter().copied().fold(f64::INFINITY, f64::min));
     }
     let best = (0..pop_n).min_by(|&a, &b| fit[a].total_cmp(&fit[b])).unwrap_or(0);

@@ -148,9 +148,20 @@ pub fn plan_whole_motion(
     else {
         return Ok(None);
     };
-    let global = global_optimum(&model, settings.sigma_range, &settings.dp_levels)?;
-    let linear = linear_sweep(&model, settings.lambda_cap, settings.lambda_step);
-    let ga = genetic(&model, &settings.ga);
+    // The three methods are independent pure functions of the model: methods 1 and 2 run
+    // beside the GA (which keeps every core busy only while it scores a generation, not
+    // while it breeds the next), with the same results as one after the other.
+    let (ga, (global, linear)) = std::thread::scope(|scope| {
+        let others = scope.spawn(|| {
+            (
+                global_optimum(&model, settings.sigma_range, &settings.dp_levels),
+                linear_sweep(&model, settings.lambda_cap, settings.lambda_step),
+            )
+        });
+        let ga = genetic(&model, &settings.ga);
+        (ga, others.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+    });
+    let global = global?;
     let mut rows = vec![DecouplingRow {
         method: "global optimization (DP, method 1)".into(),
         f_d_j: global.optimum.energy_j,
