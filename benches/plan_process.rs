@@ -66,19 +66,42 @@ fn cpu_of_children() -> Duration {
     Duration::from_millis(ticks * 10)
 }
 
-/// The same work in-process: load, plan (the N_dis search), plan file, write.
-fn in_process(scenario: &Path, out: &Path) -> Duration {
+/// The stages of the in-process run, for the breakdown.
+const STAGES: [&str; 4] = ["load", "plan", "plan file", "write"];
+
+/// The same work in-process: load, plan (the N_dis search), plan file, write; the time of
+/// each stage. `threads` overrides the planner's thread count.
+fn in_process(scenario: &Path, out: &Path, threads: Option<usize>) -> [Duration; 4] {
     let t0 = Instant::now();
     let s = load_scenario(scenario).unwrap();
     let robot = load_robot(&s.robot_file).unwrap();
-    let planner = Planner::new(&robot, &s.motion, s.t_p_s, s.tolerances, s.planner);
-    let (outcome, singular) = plan_scenario(&planner, None, &s.singular, |_| {}).unwrap();
+    let mut planner = Planner::new(&robot, &s.motion, s.t_p_s, s.tolerances, s.planner);
+    if let Some(n) = threads {
+        planner.threads = n;
+    }
     let sid = FileIdentity::of(scenario, &std::fs::read(scenario).unwrap());
     let rid = FileIdentity::of(&s.robot_file, &std::fs::read(&s.robot_file).unwrap());
+    let t1 = Instant::now();
+    let (outcome, singular) = plan_scenario(&planner, None, &s.singular, |_| {}).unwrap();
+    let t2 = Instant::now();
     // As `orbitrig plan`: one seal, its text written as it is.
     let sealed = sealed_plan(&outcome, &s, &robot, &sid, &rid, singular.as_ref()).unwrap();
+    let t3 = Instant::now();
     write_atomic(out, &sealed.text).unwrap();
-    t0.elapsed()
+    let t4 = Instant::now();
+    [t1 - t0, t2 - t1, t3 - t2, t4 - t3]
+}
+
+/// Median of each stage over the runs, in ms.
+fn stage_medians(runs: &[[Duration; 4]]) -> String {
+    (0..STAGES.len())
+        .map(|i| {
+            let mut v: Vec<f64> = runs.iter().map(|r| r[i].as_secs_f64() * 1e3).collect();
+            v.sort_by(f64::total_cmp);
+            format!("{} {:.2}", STAGES[i], v.get(v.len() / 2).copied().unwrap_or(f64::NAN))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn main() {
@@ -115,8 +138,18 @@ fn main() {
         mine.wall.push(w);
         mine.cpu += c;
     }
+    let mut stages = Vec::with_capacity(runs);
     for _ in 0..runs {
-        inproc.wall.push(in_process(&scenario, &out));
+        let st = in_process(&scenario, &out, None);
+        inproc.wall.push(st.iter().sum());
+        stages.push(st);
+    }
+    // The planner on one thread (the plan file's sections still use every core).
+    let (mut single, mut single_stages) = (Stats::new(), Vec::with_capacity(runs));
+    for _ in 0..runs {
+        let st = in_process(&scenario, &out, Some(1));
+        single.wall.push(st.iter().sum());
+        single_stages.push(st);
     }
     if baseline.is_some() {
         println!("{}", theirs.line("baseline"));
@@ -125,6 +158,11 @@ fn main() {
     let mut l = inproc.line("in-process");
     l.truncate(l.find("; CPU").unwrap_or(l.len()));
     println!("{l} (load + plan + plan file + write, one process)");
+    println!("  stage medians (ms): {}", stage_medians(&stages));
+    let mut l = single.line("1 thread");
+    l.truncate(l.find("; CPU").unwrap_or(l.len()));
+    println!("{l} (in-process, the planner on one thread)");
+    println!("  stage medians (ms): {}", stage_medians(&single_stages));
     println!("(CPU: the children's cutime + cstime in 10 ms ticks, summed over the runs, per run)");
     let _ = std::fs::remove_dir_all(&dir);
 }

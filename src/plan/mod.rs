@@ -11,6 +11,7 @@ pub mod par;
 pub mod placement;
 pub mod planner;
 pub mod report;
+pub mod search;
 pub mod settings;
 pub mod singular;
 pub mod solution_space;

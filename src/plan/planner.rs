@@ -81,13 +81,14 @@ impl PlanAtNdis {
 }
 
 /// A planning attempt before its baseline is fitted.
-struct Attempt {
+pub(super) struct Attempt {
     n_dis: usize,
     space: SolutionSpace,
     graph: EnergyGraph,
     alternatives: Vec<Candidate>,
     chosen: usize,
-    verification: Verification,
+    /// The checks of π_Opt.
+    pub(super) verification: Verification,
 }
 
 /// The error of a disconnected graph, with the rejections that cut it.
@@ -258,15 +259,56 @@ impl<'a> Planner<'a> {
     }
 
     /// Everything of one N_dis but the baseline π_SL, which only the accepted attempt needs.
-    fn attempt(&self, n_dis: usize) -> Result<Attempt, PlanError> {
-        let space = self.solution_space(n_dis)?;
+    pub(super) fn attempt(&self, n_dis: usize) -> Result<Attempt, PlanError> {
+        match self.attempt_unless(n_dis, &|| false) {
+            Some(r) => r,
+            None => unreachable!("an attempt that is never abandoned always finishes"),
+        }
+    }
+
+    /// As [`Planner::attempt`], abandoned (`None`) between its stages once `abandon()`
+    /// says so: the N_dis search stops an attempt it has started ahead when an earlier one
+    /// is accepted.
+    pub(super) fn attempt_unless(
+        &self,
+        n_dis: usize,
+        abandon: &dyn Fn() -> bool,
+    ) -> Option<Result<Attempt, PlanError>> {
+        let space = match self.solution_space(n_dis) {
+            Ok(s) => s,
+            Err(e) => return Some(Err(e.into())),
+        };
+        if abandon() {
+            return None;
+        }
         let graph = self.graph(&space);
+        if abandon() {
+            return None;
+        }
+        self.finish_attempt(n_dis, space, graph, abandon)
+    }
+
+    /// Steps 6–7 and the checks of an attempt whose graph is built.
+    fn finish_attempt(
+        &self,
+        n_dis: usize,
+        space: SolutionSpace,
+        graph: EnergyGraph,
+        abandon: &dyn Fn() -> bool,
+    ) -> Option<Result<Attempt, PlanError>> {
         let disconnected = |d: super::graph::Disconnected| disconnected(n_dis, &space, &graph, d);
-        let paths = graph
-            .energy
-            .k_best_by_class_blocking(self.options.k_best, &space.physical_classes())
-            .map_err(disconnected)?;
-        let alternatives = self.candidates(&space, paths)?;
+        let paths =
+            match graph.energy.k_best_by_class_blocking(self.options.k_best, &space.physical_classes()) {
+                Ok(p) => p,
+                Err(d) => return Some(Err(disconnected(d))),
+            };
+        let alternatives = match self.candidates(&space, paths) {
+            Ok(a) => a,
+            Err(e) => return Some(Err(e.into())),
+        };
+        if abandon() {
+            return None;
+        }
         let chosen = self.choose(&alternatives);
         let verification = super::checks::verify_threaded(
             self.robot,
@@ -276,13 +318,13 @@ impl<'a> Planner<'a> {
             &alternatives[chosen].trajectory,
             self.threads,
         );
-        Ok(Attempt { n_dis, space, graph, alternatives, chosen, verification })
+        Some(Ok(Attempt { n_dis, space, graph, alternatives, chosen, verification }))
     }
 
     /// The attempt with its baseline π_SL. The displacement graph has the same edges as the
     /// energy graph and the fit the same knot times, so this fails only where the attempt
     /// itself would have.
-    fn complete(&self, a: Attempt) -> Result<PlanAtNdis, PlanError> {
+    pub(super) fn complete(&self, a: Attempt) -> Result<PlanAtNdis, PlanError> {
         let Attempt { n_dis, space, graph, alternatives, chosen, verification } = a;
         let sl = graph.displacement.shortest_path().map_err(|d| disconnected(n_dis, &space, &graph, d))?;
         let baseline_sl = self.candidates(&space, vec![sl])?.remove(0);
@@ -305,40 +347,12 @@ impl<'a> Planner<'a> {
         self.plan_with_progress(|_| {})
     }
 
-    /// As [`Planner::plan`], calling `before_attempt(n_dis)` before each attempt (for a
-    /// progress display; the planner itself never touches a clock or a terminal).
-    pub fn plan_with_progress(
-        &self,
-        mut before_attempt: impl FnMut(usize),
-    ) -> Result<PlanOutcome, PlanError> {
-        let mut sweep = Vec::new();
-        let mut last: Option<Attempt> = None;
-        let mut last_err = None;
-        for n in self.n_dis_steps() {
-            before_attempt(n);
-            match self.attempt(n) {
-                Ok(p) => {
-                    let ok = p.verification.ok();
-                    sweep.push((n, Ok(p.verification.clone())));
-                    last = Some(p);
-                    if ok {
-                        break;
-                    }
-                }
-                // An unreachable pose does not get better with more points.
-                Err(e @ PlanError::SolutionSpace(SolutionSpaceError::Unreachable { .. })) => return Err(e),
-                Err(e) => {
-                    sweep.push((n, Err(e.clone())));
-                    last_err = Some(e);
-                }
-            }
-        }
-        match last {
-            Some(attempt) => Ok(PlanOutcome { plan: self.complete(attempt)?, sweep }),
-            None => Err(last_err.unwrap_or(PlanError::SolutionSpace(SolutionSpaceError::TooFewPoints(
-                self.options.n_dis_start,
-            )))),
-        }
+    /// As [`Planner::plan`], calling `before_attempt(n_dis)` before each attempt, in the
+    /// search's order (for a progress display; the planner itself never touches a clock or
+    /// a terminal). With more than one thread the attempts run ahead of the search
+    /// ([`super::search`]); the outcome is the same.
+    pub fn plan_with_progress(&self, before_attempt: impl FnMut(usize)) -> Result<PlanOutcome, PlanError> {
+        super::search::search(self, before_attempt)
     }
 
     /// Plans at a fixed N_dis, without the search.
