@@ -108,6 +108,8 @@ pub fn fitness_direct(model: &FdModel, s: &GaSettings, genome: &[f64], u: &mut [
 #[derive(Debug, Clone, Copy)]
 struct IntervalTerms {
     dt_s: f64,
+    /// 0.5 · Δt, the factor the q4 excursion's trapezoid multiplies first.
+    half_dt_s: f64,
     qd_comb_mid_rad_s: f64,
     qdd_comb_rad_s2: f64,
     a4: f64,
@@ -155,6 +157,7 @@ impl GaFitness {
             .iter()
             .map(|iv| IntervalTerms {
                 dt_s: iv.dt_s,
+                half_dt_s: 0.5 * iv.dt_s,
                 qd_comb_mid_rad_s: iv.qd_comb_mid_rad_s,
                 qdd_comb_rad_s2: iv.qdd_comb_rad_s2,
                 a4: iv.a[0],
@@ -191,12 +194,12 @@ impl GaFitness {
         }
         let n = self.samples.len();
         let u = &mut u[..n];
-        // q̇4 at the samples and the speed excess (as `expand` and `speed_excess`).
-        let mut v_excess = 0.0;
-        for (uk, &(i, w0, w1, qd, _)) in u.iter_mut().zip(&self.samples) {
-            *uk = (genome[i] * w0 + genome[i + 1] * w1) * qd;
-            v_excess += over(*uk, self.qd_max[0]) + over(qd - *uk, self.qd_max[1]);
-        }
+        let (qd4, qd6_max) = (self.qd_max[0], self.qd_max[1]);
+        // q̇4 at a sample (as `expand`) and its speed excess (as `speed_excess`).
+        let speed = |&(i, w0, w1, qd, _): &(usize, f64, f64, f64, f64)| {
+            let uk = (genome[i] * w0 + genome[i + 1] * w1) * qd;
+            (uk, over(uk, qd4) + over(qd - uk, qd6_max))
+        };
         // Per interval: acceleration excess, F_D, and the q4 excursion for the ranges (as
         // `acceleration_excess`, `interval_energy_j` and `start_interval`). The range
         // bounds are a max and a min of exactly computed terms, which no order changes;
@@ -208,7 +211,6 @@ impl GaFitness {
         let (lo_off, hi_off) = if s > 0.0 { (-q6_hi, -q6_lo) } else { (q6_lo, q6_hi) };
         let (qdd4, qdd6) = (self.qdd_max[0], self.qdd_max[1]);
         let (mut a_excess, mut energy, mut d) = (0.0, 0.0, 0.0);
-        let q0 = self.samples[0].4;
         let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
         let mut bound = |q: f64, d: f64| {
             let base = q - d;
@@ -218,18 +220,27 @@ impl GaFitness {
             hi = if h1 < hi { h1 } else { hi };
             hi = if h2 < hi { h2 } else { hi };
         };
-        bound(q0, 0.0);
-        for ((m, w), &(.., q_comb)) in self.intervals.iter().zip(u.windows(2)).zip(&self.samples[1..]) {
-            let (u0, u1) = (w[0], w[1]);
-            let x = (u1 - u0) / m.dt_s;
+        // One pass: sample k and then the interval that ends at it. Every sum still adds
+        // its terms in sample (interval) order, so the bits are those of the two loops of
+        // `fitness_direct`.
+        let (u0, mut v_excess) = speed(&self.samples[0]);
+        u[0] = u0;
+        bound(self.samples[0].4, 0.0);
+        let mut prev = u0;
+        for ((uk, sample), m) in u[1..].iter_mut().zip(&self.samples[1..]).zip(&self.intervals) {
+            let (u1, v) = speed(sample);
+            *uk = u1;
+            v_excess += v;
+            let x = (u1 - prev) / m.dt_s;
             a_excess += over(x, qdd4) + over(m.qdd_comb_rad_s2 - x, qdd6);
-            let um = 0.5 * (u0 + u1);
+            let um = 0.5 * (prev + u1);
             let qd6 = s * (m.qd_comb_mid_rad_s - um);
             let t4 = m.a4 * x + m.b4 * um + m.c4;
             let t6 = m.a6 * x + m.b6 * um + m.c6;
             energy += m.dt_s * ((t4 * um).abs() + (t6 * qd6).abs());
-            d += 0.5 * m.dt_s * (u0 + u1);
-            bound(q_comb, d);
+            d += m.half_dt_s * (prev + u1);
+            bound(sample.4, d);
+            prev = u1;
         }
         let mut excess = v_excess + a_excess;
         if lo > hi {
