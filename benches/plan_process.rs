@@ -60,8 +60,9 @@ fn cpu_of_children() -> Duration {
     // Fields after the command name (which is in parentheses and may hold spaces).
     let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
     let f: Vec<&str> = rest.split_whitespace().collect();
-    // cutime and cstime are fields 16 and 17 of the whole line: 14 and 15 after ')'.
-    let ticks: u64 = [14, 15].iter().filter_map(|&i| f.get(i)?.parse::<u64>().ok()).sum();
+    // cutime and cstime are fields 16 and 17 of the whole line; the first field after ')'
+    // is field 3 (the state), so they are 13 and 14 here.
+    let ticks: u64 = [13, 14].iter().filter_map(|&i| f.get(i)?.parse::<u64>().ok()).sum();
     // Clock ticks are 100 Hz on Linux (sysconf(_SC_CLK_TCK)): summed over all runs.
     Duration::from_millis(ticks * 10)
 }
