@@ -257,8 +257,8 @@ const BLOCK: usize = 20;
 /// A block of genomes to score: its index in the generation and the genomes.
 type Job = (usize, Vec<Vec<f64>>);
 
-/// A scored block: its index, the genomes and their fitness.
-type Scored = (usize, Vec<Vec<f64>>, Vec<f64>);
+/// A scored block: its index, the genomes and their fitness (or the worker's panic).
+type Scored = (usize, Vec<Vec<f64>>, std::thread::Result<Vec<f64>>);
 
 /// Genomes and their fitness, in order.
 type Generation = (Vec<Vec<f64>>, Vec<f64>);
@@ -311,7 +311,8 @@ impl Scorer<'_> {
         }
         while done < self.sent {
             match self.results.recv() {
-                Ok((b, genomes, f)) => blocks[b] = Some((genomes, f)),
+                Ok((b, genomes, Ok(f))) => blocks[b] = Some((genomes, f)),
+                Ok((_, _, Err(panic))) => std::panic::resume_unwind(panic),
                 Err(_) => std::panic::panic_any("GA fitness worker stopped"),
             }
             done += 1;
@@ -345,7 +346,11 @@ pub fn genetic_threaded(model: &FdModel, s: &GaSettings, threads: usize) -> GaRe
                 let mut u = vec![0.0; table.n_samples()];
                 // Ends when the breeding thread drops the queue's sender.
                 for (b, genomes) in queue {
-                    let f: Vec<f64> = genomes.iter().map(|g| table.eval(g, &mut u).0).collect();
+                    // A panic in the fitness (a bug) goes to the breeding thread, which would
+                    // otherwise wait for this block for ever while other workers live on.
+                    let f = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        genomes.iter().map(|g| table.eval(g, &mut u).0).collect::<Vec<f64>>()
+                    }));
                     if scored.send((b, genomes, f)).is_err() {
                         break;
                     }
