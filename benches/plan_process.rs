@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use orbitrig::config::plan_file::{FileIdentity, plan_file_from_outcome, with_singular, write_plan_file};
+use orbitrig::config::plan_file::{FileIdentity, sealed_plan, write_atomic};
 use orbitrig::config::robot::load_robot;
 use orbitrig::config::scenario::load_scenario;
 use orbitrig::plan::Planner;
@@ -60,27 +60,49 @@ fn cpu_of_children() -> Duration {
     // Fields after the command name (which is in parentheses and may hold spaces).
     let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
     let f: Vec<&str> = rest.split_whitespace().collect();
-    // cutime and cstime are fields 16 and 17 of the whole line: 14 and 15 after ')'.
-    let ticks: u64 = [14, 15].iter().filter_map(|&i| f.get(i)?.parse::<u64>().ok()).sum();
+    // cutime and cstime are fields 16 and 17 of the whole line; the first field after ')'
+    // is field 3 (the state), so they are 13 and 14 here.
+    let ticks: u64 = [13, 14].iter().filter_map(|&i| f.get(i)?.parse::<u64>().ok()).sum();
     // Clock ticks are 100 Hz on Linux (sysconf(_SC_CLK_TCK)): summed over all runs.
     Duration::from_millis(ticks * 10)
 }
 
-/// The same work in-process: load, plan (the N_dis search), plan file, write.
-fn in_process(scenario: &Path, out: &Path) -> Duration {
+/// The stages of the in-process run, for the breakdown.
+const STAGES: [&str; 4] = ["load", "plan", "plan file", "write"];
+
+/// The same work in-process: load, plan (the N_dis search), plan file, write; the time of
+/// each stage. `threads` overrides the planner's thread count.
+fn in_process(scenario: &Path, out: &Path, threads: Option<usize>) -> [Duration; 4] {
     let t0 = Instant::now();
     let s = load_scenario(scenario).unwrap();
     let robot = load_robot(&s.robot_file).unwrap();
-    let planner = Planner::new(&robot, &s.motion, s.t_p_s, s.tolerances, s.planner);
-    let (outcome, singular) = plan_scenario(&planner, None, &s.singular, |_| {}).unwrap();
+    let mut planner = Planner::new(&robot, &s.motion, s.t_p_s, s.tolerances, s.planner);
+    if let Some(n) = threads {
+        planner.threads = n;
+    }
     let sid = FileIdentity::of(scenario, &std::fs::read(scenario).unwrap());
     let rid = FileIdentity::of(&s.robot_file, &std::fs::read(&s.robot_file).unwrap());
-    let mut file = plan_file_from_outcome(&outcome, &s, &robot, &sid, &rid).unwrap();
-    if let Some(x) = &singular {
-        file = with_singular(file, x).unwrap();
-    }
-    write_plan_file(out, &file).unwrap();
-    t0.elapsed()
+    let t1 = Instant::now();
+    let (outcome, singular) = plan_scenario(&planner, None, &s.singular, |_| {}).unwrap();
+    let t2 = Instant::now();
+    // As `orbitrig plan`: one seal, its text written as it is.
+    let sealed = sealed_plan(&outcome, &s, &robot, &sid, &rid, singular.as_ref()).unwrap();
+    let t3 = Instant::now();
+    write_atomic(out, &sealed.text).unwrap();
+    let t4 = Instant::now();
+    [t1 - t0, t2 - t1, t3 - t2, t4 - t3]
+}
+
+/// Median of each stage over the runs, in ms.
+fn stage_medians(runs: &[[Duration; 4]]) -> String {
+    (0..STAGES.len())
+        .map(|i| {
+            let mut v: Vec<f64> = runs.iter().map(|r| r[i].as_secs_f64() * 1e3).collect();
+            v.sort_by(f64::total_cmp);
+            format!("{} {:.2}", STAGES[i], v.get(v.len() / 2).copied().unwrap_or(f64::NAN))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn main() {
@@ -117,8 +139,18 @@ fn main() {
         mine.wall.push(w);
         mine.cpu += c;
     }
+    let mut stages = Vec::with_capacity(runs);
     for _ in 0..runs {
-        inproc.wall.push(in_process(&scenario, &out));
+        let st = in_process(&scenario, &out, None);
+        inproc.wall.push(st.iter().sum());
+        stages.push(st);
+    }
+    // The planner on one thread (the plan file's sections still use every core).
+    let (mut single, mut single_stages) = (Stats::new(), Vec::with_capacity(runs));
+    for _ in 0..runs {
+        let st = in_process(&scenario, &out, Some(1));
+        single.wall.push(st.iter().sum());
+        single_stages.push(st);
     }
     if baseline.is_some() {
         println!("{}", theirs.line("baseline"));
@@ -127,6 +159,11 @@ fn main() {
     let mut l = inproc.line("in-process");
     l.truncate(l.find("; CPU").unwrap_or(l.len()));
     println!("{l} (load + plan + plan file + write, one process)");
+    println!("  stage medians (ms): {}", stage_medians(&stages));
+    let mut l = single.line("1 thread");
+    l.truncate(l.find("; CPU").unwrap_or(l.len()));
+    println!("{l} (in-process, the planner on one thread)");
+    println!("  stage medians (ms): {}", stage_medians(&single_stages));
     println!("(CPU: the children's cutime + cstime in 10 ms ticks, summed over the runs, per run)");
     let _ = std::fs::remove_dir_all(&dir);
 }
