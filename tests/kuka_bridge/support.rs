@@ -54,13 +54,10 @@ pub fn free_port() -> u16 {
 /// Waits until a process listens on UDP `addr` (read from `/proc/net/udp`, so the check sends
 /// nothing and binds nothing): the commissioning order is bridge first, then `RSI_ON`.
 pub fn wait_listening(addr: SocketAddr, limit: Duration) {
-    let std::net::IpAddr::V4(ip) = addr.ip() else { panic!("IPv4 only: {addr}") };
-    // /proc/net/udp writes the address as the u32 in host byte order, in hex, then the port.
-    let want = format!("{:08X}:{:04X}", u32::from_ne_bytes(ip.octets()), addr.port());
+    assert!(addr.is_ipv4(), "IPv4 only: {addr}");
     let end = Instant::now() + limit;
     loop {
-        let table = std::fs::read_to_string("/proc/net/udp").unwrap();
-        if table.lines().skip(1).any(|l| l.split_whitespace().nth(1) == Some(want.as_str())) {
+        if orbitrig::bridge::kuka::os::udp_listening(addr) {
             return;
         }
         assert!(Instant::now() < end, "nothing listens on {addr} after {limit:?}");

@@ -11,6 +11,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
+use orbitrig::bridge::kuka::os::udp_listening;
 
 use crate::replay::ChildGuard;
 
@@ -25,14 +26,6 @@ pub struct KukaSimRig {
 /// A free UDP port on 127.0.0.1 (bound, then released for the child to take).
 fn free_port() -> anyhow::Result<SocketAddr> {
     Ok(UdpSocket::bind("127.0.0.1:0")?.local_addr()?)
-}
-
-/// Whether some process listens on UDP `addr` (`/proc/net/udp`; nothing is sent or bound).
-fn listening(addr: SocketAddr) -> bool {
-    let std::net::IpAddr::V4(ip) = addr.ip() else { return false };
-    let want = format!("{:08X}:{:04X}", u32::from_ne_bytes(ip.octets()), addr.port());
-    std::fs::read_to_string("/proc/net/udp")
-        .is_ok_and(|t| t.lines().skip(1).any(|l| l.split_whitespace().nth(1) == Some(want.as_str())))
 }
 
 fn spawn(exe: &Path, args: &[&str]) -> anyhow::Result<ChildGuard> {
@@ -71,7 +64,7 @@ impl KukaSimRig {
         )?;
         let end = Instant::now() + Duration::from_secs(30);
         let mut bridge = bridge;
-        while !listening(rsi) {
+        while !udp_listening(rsi) {
             if let Some(status) = bridge.0.as_mut().and_then(|c| c.try_wait().ok().flatten()) {
                 bail!("orbitrig bridge-kuka exited before it listened ({status})");
             }

@@ -83,3 +83,14 @@ fn unsafe_zeroed_storage() -> libc::sockaddr_storage {
     // SAFETY: `sockaddr_storage` is plain old data; all-zero bytes are a valid value.
     unsafe { core::mem::zeroed() }
 }
+
+/// Whether some process listens on UDP `addr` (IPv4), read from `/proc/net/udp`: nothing is
+/// sent or bound, so asking cannot disturb the bridge that is starting. Those who start a
+/// bridge (the demo, the tests) wait on it in the commissioning order: bridge, then RSI_ON.
+pub fn udp_listening(addr: std::net::SocketAddr) -> bool {
+    let std::net::IpAddr::V4(ip) = addr.ip() else { return false };
+    // The table writes the address as the u32 in host byte order, in hex, then the port.
+    let want = format!("{:08X}:{:04X}", u32::from_ne_bytes(ip.octets()), addr.port());
+    std::fs::read_to_string("/proc/net/udp")
+        .is_ok_and(|t| t.lines().skip(1).any(|l| l.split_whitespace().nth(1) == Some(want.as_str())))
+}
