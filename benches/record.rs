@@ -14,7 +14,7 @@ use orbitrig::config::robot::load_robot;
 use orbitrig::runtime::config::{MonitorConfig, Reaction};
 use orbitrig::runtime::limits::SetpointLimits;
 use orbitrig::runtime::record::{CycleClock, CycleRecord, RecordRing};
-use orbitrig::runtime::servo::{Servo, ServoCommand, ServoSettings};
+use orbitrig::runtime::servo::{Servo, ServoCommand, ServoSettings, Tick};
 use orbitrig_ipc::{ServoMode, Setpoint, State, state_flags};
 
 /// A servo replaying a 2 s sine plan of 1001 samples, and a state that reports the newest
@@ -50,7 +50,7 @@ fn replaying() -> (Servo, State, Setpoint) {
             servo.command(ServoCommand::Start).unwrap();
         }
         st.sequence += 1;
-        if servo.step(k * 1_000_000, core::slice::from_ref(&st), &mut sp) {
+        if servo.step(Tick::on_time(k * 1_000_000), core::slice::from_ref(&st), &mut sp) {
             st.q_rad = sp.q_rad;
             st.last_setpoint_sequence = sp.sequence;
         }

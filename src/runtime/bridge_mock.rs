@@ -257,7 +257,11 @@ pub fn run(cfg: &MockConfig, shutdown: &AtomicBool) -> Result<MockReport, MockEr
                 report.first_sequence = sp.sequence;
             }
             let s = JointSample { q_rad: sp.q_rad, qd_rad_s: sp.qd_rad_s, qdd_rad_s2: sp.qdd_rad_s2 };
-            if limits.check(&s, prev_qdd.as_ref()).is_err() {
+            // Deadlines apart (the daemon stamps each setpoint with its cycle's deadline).
+            let periods = (sp.time_ns.saturating_sub(last_received.time_ns) as f64 / wall_period_ns as f64)
+                .round()
+                .max(1.0) as u64;
+            if limits.check_after(&s, prev_qdd.as_ref(), periods).is_err() {
                 report.limit_violations += 1;
                 violation_seen = true;
             }

@@ -33,7 +33,7 @@ use super::notify::{Notifier, ServicePulse};
 use super::plan::{PlanSource, ServoPlan};
 use super::record::{CycleClock, CycleRecord, RecordRing, Recorder, RecorderStartError};
 use super::rt::{RtReport, monotonic_ns, setup_current_thread, sleep_until_ns};
-use super::servo::{CommandError, Servo, ServoCommand, ServoCounters, ServoSettings};
+use super::servo::{CommandError, Servo, ServoCommand, ServoCounters, ServoSettings, Tick};
 use crate::config::error::cut_at_word;
 use crate::model::robot::Robot;
 
@@ -361,6 +361,8 @@ fn servo_loop(
     let mut started = false;
     let period = cfg.period_ns;
     let mut next = monotonic_ns() + period;
+    // Deadlines the previous cycle overran: the servo advances the plan over them.
+    let mut skipped = 0u64;
     loop {
         sleep_until_ns(next);
         let now = monotonic_ns();
@@ -384,7 +386,8 @@ fn servo_loop(
             let _ = servo.command(ServoCommand::Stop);
             stop_sent = true;
         }
-        let sent = servo.step(now, &[], &mut sp);
+        let tick = Tick { deadline_ns: next, now_ns: now, skipped: std::mem::take(&mut skipped) };
+        let sent = servo.step(tick, &[], &mut sp);
         if sent {
             let _ = ports.setpoint.send_copy(sp);
         }
@@ -423,6 +426,7 @@ fn servo_loop(
             // Overrun: skip the deadlines already past, keeping the phase.
             let behind = (end - next) / period + 1;
             missed += behind;
+            skipped = behind;
             next += behind * period;
             if end.saturating_sub(last_warn_ns) >= 1_000_000_000 {
                 last_warn_ns = end;

@@ -61,6 +61,18 @@ impl SetpointLimits {
         sp: &JointSample<N_JOINTS>,
         previous_qdd: Option<&[f64; N_JOINTS]>,
     ) -> Result<(), LimitViolation> {
+        self.check_after(sp, previous_qdd, 1)
+    }
+
+    /// [`check`](Self::check) for a setpoint `periods` periods after the one with
+    /// `previous_qdd` (a daemon that overran deadlines sends the state at its next one).
+    pub fn check_after(
+        &self,
+        sp: &JointSample<N_JOINTS>,
+        previous_qdd: Option<&[f64; N_JOINTS]>,
+        periods: u64,
+    ) -> Result<(), LimitViolation> {
+        let dt_s = self.period_s * periods.max(1) as f64;
         let l = &self.limits;
         let k = 1.0 + self.slack;
         for i in 0..N_JOINTS {
@@ -83,7 +95,7 @@ impl SetpointLimits {
                 return bad(LimitKind::Acceleration, qdd, l.qdd_max_rad_s2[i] * k);
             }
             if let Some(prev) = previous_qdd {
-                let jerk = (qdd - prev[i]) / self.period_s;
+                let jerk = (qdd - prev[i]) / dt_s;
                 if jerk.abs() > l.qddd_max_rad_s3[i] * k {
                     return bad(LimitKind::Jerk, jerk, l.qddd_max_rad_s3[i] * k);
                 }

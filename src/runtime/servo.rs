@@ -43,12 +43,16 @@ pub mod bridge;
 #[cfg(test)]
 mod bridge_tests;
 #[cfg(test)]
+mod catch_up_tests;
+#[cfg(test)]
 mod fault_tests;
 mod types;
 pub mod validate;
 
 pub use bridge::BridgeView;
-pub use types::{CommandError, FaultCycles, ServoCommand, ServoCounters, ServoEvent, ServoSettings};
+pub use types::{
+    CommandError, FaultCycles, MAX_CATCH_UP_S, ServoCommand, ServoCounters, ServoEvent, ServoSettings, Tick,
+};
 use validate::{Rejection, StateCheck};
 
 const EVENTS: usize = 32;
@@ -64,7 +68,7 @@ pub(super) struct Applied {
     mode: ServoMode,
     plan_t_s: f64,
     q_rad: [f64; N_JOINTS],
-    /// The `time_ns` it was sent with (the cycle's wake time).
+    /// The `time_ns` it was sent with (the cycle's deadline).
     sent_ns: u64,
 }
 
@@ -115,6 +119,8 @@ pub struct Servo {
     acked_sequence: u64,
     /// Setpoint sent → state acknowledging it (ns).
     round_trip: Histogram<u64>,
+    /// [`MAX_CATCH_UP_S`] in periods.
+    max_catch_up_periods: u64,
 }
 
 impl Servo {
@@ -157,6 +163,7 @@ impl Servo {
             ft_suspended: false,
             acked_sequence: 0,
             round_trip: bridge::round_trip_histogram(),
+            max_catch_up_periods: (MAX_CATCH_UP_S / s.period_s).floor() as u64,
         })
     }
 
@@ -484,13 +491,18 @@ impl Servo {
         Ok(())
     }
 
-    /// One servo cycle at daemon time `now_ns` (the cycle's wake time) with the bridge
-    /// states drained this cycle, oldest first (each is [`Servo::receive`]d; pass none if
-    /// they were received already): monitors, the bridge's flags, state machine, limit
-    /// check. Writes `out` and returns true when a setpoint is to be sent (false before the
-    /// first state, in fault, while the bridge reports the robot disabled or faulted, and
-    /// while standing still with a stale bridge).
-    pub fn step(&mut self, now_ns: u64, states: &[State], out: &mut Setpoint) -> bool {
+    /// One servo cycle ([`Tick`]: its deadline, when it woke, the deadlines skipped before
+    /// it) with the bridge states drained this cycle, oldest first (each is
+    /// [`Servo::receive`]d; pass none if they were received already): monitors, the bridge's
+    /// flags, state machine, limit check. Writes `out` and returns true when a setpoint is to
+    /// be sent (false before the first state, in fault, while the bridge reports the robot
+    /// disabled or faulted, and while standing still with a stale bridge).
+    ///
+    /// The motion advances one period per deadline, skipped ones included (up to
+    /// [`MAX_CATCH_UP_S`]); each intermediate state passes the limit check as if it had
+    /// been sent, so the one sent is reached within every limit.
+    pub fn step(&mut self, tick: Tick, states: &[State], out: &mut Setpoint) -> bool {
+        let now_ns = tick.now_ns;
         for st in states {
             self.receive(now_ns, st);
         }
@@ -515,16 +527,24 @@ impl Servo {
             // restarted bridge's first setpoint is its own position (re-synced in `observe`).
             return false;
         }
-        if let Err(e) = self.advance() {
-            self.event(ServoEvent::Generator(e));
-            self.set_mode(ServoMode::Fault);
-            return false;
-        }
-        if let Err(v) = self.s.limits.check(&self.current, self.previous_qdd.as_ref()) {
-            self.counters.limit_rejections += 1;
-            self.event(ServoEvent::LimitRejected(v));
-            self.set_mode(ServoMode::Fault);
-            return false;
+        let catch_up = tick.skipped.min(self.max_catch_up_periods);
+        self.counters.caught_up_periods += catch_up;
+        self.counters.slipped_periods += tick.skipped - catch_up;
+        for k in 0..=catch_up {
+            if let Err(e) = self.advance() {
+                self.event(ServoEvent::Generator(e));
+                self.set_mode(ServoMode::Fault);
+                return false;
+            }
+            if let Err(v) = self.s.limits.check(&self.current, self.previous_qdd.as_ref()) {
+                self.counters.limit_rejections += 1;
+                self.event(ServoEvent::LimitRejected(v));
+                self.set_mode(ServoMode::Fault);
+                return false;
+            }
+            if k < catch_up {
+                self.previous_qdd = Some(self.current.qdd_rad_s2);
+            }
         }
         self.previous_qdd = Some(self.current.qdd_rad_s2);
         self.sequence += 1;
@@ -533,7 +553,7 @@ impl Servo {
             abi_version: orbitrig_ipc::ABI_VERSION,
             mode: self.mode as u32,
             sequence: self.sequence,
-            time_ns: now_ns,
+            time_ns: tick.deadline_ns,
             q_rad: self.current.q_rad,
             qd_rad_s: self.current.qd_rad_s,
             qdd_rad_s2: self.current.qdd_rad_s2,
@@ -543,7 +563,7 @@ impl Servo {
             mode: self.mode,
             plan_t_s: self.plan_t_s,
             q_rad: self.current.q_rad,
-            sent_ns: now_ns,
+            sent_ns: tick.deadline_ns,
         };
         true
     }

@@ -7,7 +7,7 @@ use super::config::{MonitorConfig, Reaction};
 use super::limits::SetpointLimits;
 use super::monitors::Alarm;
 use super::plan::ServoPlan;
-use super::servo::{CommandError, Servo, ServoCommand, ServoEvent, ServoSettings};
+use super::servo::{CommandError, Servo, ServoCommand, ServoEvent, ServoSettings, Tick};
 use crate::config::robot::load_robot;
 use crate::model::dynamics::Dynamics;
 use crate::model::robot::{JointVector, N_JOINTS, Robot};
@@ -161,7 +161,7 @@ pub(super) fn drive_with(
     for k in 0..cycles {
         let now = (run.modes.len() as u64 + 1) * 1_000_000;
         let st = f(k, bot.state);
-        if servo.step(now, st.as_slice(), &mut sp) {
+        if servo.step(Tick::on_time(now), st.as_slice(), &mut sp) {
             run.sent.push(sp);
             run.plan_t.push(servo.plan_time_s());
             bot.apply(&sp);
@@ -209,7 +209,7 @@ fn full_replay_starts_at_the_measured_position_and_reproduces_the_plan() {
     let mut run = Run { sent: vec![], plan_t: vec![], modes: vec![], events: vec![] };
     let mut sp = Setpoint::zeroed();
     // Nothing is sent before the first state: the position is unknown.
-    assert!(!servo.step(0, &[], &mut sp));
+    assert!(!servo.step(Tick::on_time(0), &[], &mut sp));
     assert_eq!(servo.command(ServoCommand::Start), Err(CommandError::NoPlan));
     assert!(servo.command(ServoCommand::Load(Box::new(sine_plan(&robot, 1.0)))).is_ok());
     assert_eq!(servo.command(ServoCommand::Start), Err(CommandError::NoState));

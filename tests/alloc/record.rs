@@ -9,7 +9,7 @@ use servo_support::servo::loaded_servo;
 
 use orbitrig::config::robot::load_robot;
 use orbitrig::runtime::record::{CycleClock, CycleRecord, RecordRing};
-use orbitrig::runtime::servo::ServoCommand;
+use orbitrig::runtime::servo::{ServoCommand, Tick};
 use orbitrig_ipc::{ServoMode, Setpoint, State, state_flags};
 
 #[test]
@@ -32,7 +32,7 @@ fn capture_and_push_do_not_allocate() {
             servo.command(ServoCommand::Start).unwrap();
         }
         st.sequence += 1;
-        let sent = servo.step(k * 1_000_000, core::slice::from_ref(&st), &mut sp);
+        let sent = servo.step(Tick::on_time(k * 1_000_000), core::slice::from_ref(&st), &mut sp);
         let clock = CycleClock {
             cycle: k + 1,
             wake_ns: k * 1_000_000,

@@ -10,7 +10,7 @@ use crate::counting;
 use servo_support::servo::loaded_servo;
 
 use orbitrig::config::robot::load_robot;
-use orbitrig::runtime::servo::ServoCommand;
+use orbitrig::runtime::servo::{ServoCommand, Tick};
 use orbitrig_ipc::{ServoMode, Setpoint, State, state_flags};
 
 #[test]
@@ -67,7 +67,7 @@ fn servo_step_does_not_allocate() {
         let mut drained = [*sent_state; 2];
         drained[0].q_rad[1] = f64::INFINITY;
         let states = if k == 6700 { &drained[..] } else { core::slice::from_ref(sent_state) };
-        if servo.step(k * 1_000_000, states, &mut sp) {
+        if servo.step(Tick::on_time(k * 1_000_000), states, &mut sp) {
             st.q_rad = sp.q_rad;
             st.qd_rad_s = sp.qd_rad_s;
             st.last_setpoint_sequence = sp.sequence;

@@ -30,6 +30,7 @@ struct RsiFile {
     sen_type: String,
     cycle_ms: f64,
     apply_lead_cycles: f64,
+    setpoint_delay_ms: f64,
     max_step_deg: [f64; N_JOINTS],
     range_margin_deg: f64,
     stale_cycles: u32,
@@ -72,6 +73,9 @@ pub struct RsiConfig {
     pub cycle_s: f64,
     /// Cycles from a datagram's arrival to the time its reply's correction applies.
     pub apply_lead_cycles: f64,
+    /// How far behind the time a correction applies the daemon's setpoints are played back
+    /// (s): the jitter buffer of `playout`.
+    pub setpoint_delay_s: f64,
     /// Largest AK change per cycle (deg), A1..A6.
     pub max_step_deg: [f64; N_JOINTS],
     /// Margin inside the robot file's range (deg).
@@ -212,6 +216,7 @@ fn rsi(v: &Validator<'_>, r: &RsiFile) -> Result<RsiConfig, ConfigError> {
         sen_type: r.sen_type.clone(),
         cycle_s: cycle_ms * 1e-3,
         apply_lead_cycles: v.in_range("rsi.apply_lead_cycles", r.apply_lead_cycles, 0.0, 4.0)?,
+        setpoint_delay_s: v.in_range("rsi.setpoint_delay_ms", r.setpoint_delay_ms, 0.0, 100.0)? * 1e-3,
         max_step_deg,
         range_margin_deg: v.in_range("rsi.range_margin_deg", r.range_margin_deg, 0.0, 30.0)?,
         stale_cycles: count(v, "rsi.stale_cycles", r.stale_cycles, 1, 10_000)?,

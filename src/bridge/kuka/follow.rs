@@ -1,6 +1,6 @@
-//! Which correction goes to the KRC each RSI cycle: the daemon's newest setpoint,
-//! evaluated at the time the correction applies, as an absolute axis correction
-//! `AK = A(q_target) − A_start` — or the last correction held, with the reason.
+//! Which correction goes to the KRC each RSI cycle: the daemon's setpoints played back at
+//! the time the correction applies ([`playout`](super::playout)), as an absolute axis
+//! correction `AK = A(q_target) − A_start` — or the last correction held, with the reason.
 //!
 //! `A_start` is the first datagram's `ASPos` of an RSI session: in absolute axis-correction
 //! mode the KRC adds AK to the position the KRL program held when RSI was switched on, and
@@ -17,35 +17,6 @@
 use orbitrig_ipc::state_flags;
 
 use crate::model::robot::{AxisMap, JointLimits, N_JOINTS};
-
-/// What the bridge knows of the daemon's newest setpoint.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Newest {
-    /// Its sequence.
-    pub sequence: u64,
-    /// Its due time (daemon `CLOCK_MONOTONIC`, ns; same host, same clock as ours).
-    pub time_ns: u64,
-    /// q, q̇, q̈ (rad, rad/s, rad/s²).
-    pub q_rad: [f64; N_JOINTS],
-    /// Joint velocities.
-    pub qd_rad_s: [f64; N_JOINTS],
-    /// Joint accelerations.
-    pub qdd_rad_s2: [f64; N_JOINTS],
-    /// Jerk from this and the previous setpoint's q̈, if consecutive (rad/s³), else zeros.
-    pub jerk_rad_s3: [f64; N_JOINTS],
-}
-
-impl Newest {
-    /// The setpoint's cubic `q + q̇ t + q̈ t²/2 + j t³/6` at `dt_s` after its due time,
-    /// `dt_s` clamped to `[0, max_dt_s]` (no extrapolation beyond one servo period).
-    pub fn q_at(&self, dt_s: f64, max_dt_s: f64) -> [f64; N_JOINTS] {
-        let t = if dt_s.is_finite() { dt_s.clamp(0.0, max_dt_s.max(0.0)) } else { 0.0 };
-        core::array::from_fn(|i| {
-            self.q_rad[i]
-                + t * (self.qd_rad_s[i] + t * (0.5 * self.qdd_rad_s2[i] + t * self.jerk_rad_s3[i] / 6.0))
-        })
-    }
-}
 
 /// Why a correction was not sent.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -418,22 +389,5 @@ mod tests {
         assert_eq!(f.cycle(Some((11, q_of_axes(a))), true), Some(Change::Resumed));
         assert_eq!(f.ak_deg(), &held);
         assert_eq!(f.ak_sequence(), 11);
-    }
-
-    #[test]
-    fn the_cubic_is_evaluated_up_to_one_servo_period() {
-        let n = Newest {
-            sequence: 1,
-            time_ns: 0,
-            q_rad: [1.0; 6],
-            qd_rad_s: [2.0; 6],
-            qdd_rad_s2: [4.0; 6],
-            jerk_rad_s3: [6.0; 6],
-        };
-        let q = n.q_at(0.5, 1.0);
-        assert!((q[0] - (1.0 + 1.0 + 0.5 + 0.125)).abs() < 1e-15);
-        assert_eq!(n.q_at(5.0, 1.0), n.q_at(1.0, 1.0));
-        assert_eq!(n.q_at(-1.0, 1.0), [1.0; 6]);
-        assert_eq!(n.q_at(f64::NAN, 1.0), [1.0; 6]);
     }
 }

@@ -15,9 +15,11 @@ pub mod follow;
 pub mod ft_shared;
 pub mod netft;
 pub mod os;
+pub mod playout;
 pub mod rsi_xml;
 pub mod run;
 pub mod session;
+pub mod setpoints;
 pub mod tare;
 
 pub use config::{KukaConfig, load_kuka_config};

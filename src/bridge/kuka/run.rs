@@ -2,8 +2,9 @@
 //! one state to the daemon), the Net F/T client thread, and the logger thread.
 //!
 //! Per datagram, in this order: check the sender, parse, check the session; take the
-//! daemon's newest setpoint; evaluate it at the time the correction applies; choose the
-//! correction (or hold it); format and send the reply to the datagram's source address and
+//! daemon's new setpoints into the jitter buffer; play them back at the time the
+//! correction applies, `setpoint_delay_ms` behind (`playout`); choose the correction (or
+//! hold it); format and send the reply to the datagram's source address and
 //! port; measure the reply latency; publish the state. Nothing on this path allocates (the
 //! iceoryx2 `send` aside, see `ipc/README.md`), locks or writes a log line.
 
@@ -13,16 +14,18 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use hdrhistogram::Histogram;
-use orbitrig_ipc::{ABI_VERSION, BridgePorts, ServiceNames, State, state_flags};
+use orbitrig_ipc::{BridgePorts, ServiceNames, State, state_flags};
 use serde::Serialize;
 
 use super::config::{KukaConfig, NetFtConfig, Tare as TarePolicy};
 use super::events::{self, Event, LatencySummary, Log, Rejection};
-use super::follow::{Bounds, Follower, Mode, Newest};
+use super::follow::{Bounds, Follower, Mode};
 use super::ft_shared::{FtSample, FtShared};
 use super::os::monotonic_ns;
+use super::playout::Playout;
 use super::rsi_xml::{SEN_CAPACITY, format_sen, parse_rob};
 use super::session::{Foreign, Session};
+use super::setpoints::Setpoints;
 use super::tare::Tare;
 use crate::model::dynamics::ft_sensor::wrench_from_joints;
 use crate::model::robot::{JointVector, N_JOINTS};
@@ -115,7 +118,10 @@ pub enum KukaError {
 }
 
 const RX_CAPACITY: usize = 2048;
-const LIMIT_SLACK: f64 = 0.01;
+/// Setpoints further apart are not interpolated across (s): the daemon catches up on
+/// overruns of up to `runtime::servo::MAX_CATCH_UP_S`, so wider gaps mean it slipped or
+/// paused sending.
+const MAX_INTERPOLATION_GAP_S: f64 = 0.025;
 /// ASPos against start + AK: the documents' decimals (RSI's Precision, 4 by default, and
 /// our 6) apart.
 const ASPOS_TOL_DEG: f64 = 1e-3;
@@ -133,74 +139,6 @@ fn summary(h: &Histogram<u64>, late: u64) -> LatencySummary {
         p999_us: us(h.value_at_quantile(0.999)),
         max_us: us(h.max()),
         late,
-    }
-}
-
-/// The daemon's setpoints as the bridge keeps them: the newest, the period estimate, the
-/// limit count.
-struct Setpoints {
-    newest: Option<Newest>,
-    fresh: bool,
-    last_rx_ns: u64,
-    /// Daemon servo period in plan time (s), estimated from consecutive setpoints.
-    period_s: Option<f64>,
-    received: u64,
-    violations: u64,
-}
-
-impl Setpoints {
-    fn take(
-        &mut self,
-        sp: &orbitrig_ipc::Setpoint,
-        now_ns: u64,
-        stale_ns: u64,
-        speed: f64,
-        cfg: &KukaConfig,
-    ) {
-        if sp.abi_version != ABI_VERSION {
-            return;
-        }
-        if let Some(n) = &self.newest
-            && sp.sequence <= n.sequence
-            && now_ns.saturating_sub(self.last_rx_ns) < stale_ns
-        {
-            // Older or repeated, and not a restarted daemon (which begins after a silence).
-            return;
-        }
-        let prev = self.newest;
-        let consecutive = prev.is_some_and(|p| sp.sequence == p.sequence + 1 && sp.time_ns > p.time_ns);
-        if let (true, Some(p)) = (consecutive, prev) {
-            let dt = (sp.time_ns - p.time_ns) as f64 * 1e-9 * speed;
-            self.period_s = Some(self.period_s.map_or(dt, |e| e + 0.05 * (dt - e)));
-        }
-        let jerk = match (consecutive, prev, self.period_s) {
-            (true, Some(p), Some(t)) if t > 0.0 => {
-                core::array::from_fn(|i| (sp.qdd_rad_s2[i] - p.qdd_rad_s2[i]) / t)
-            }
-            _ => [0.0; N_JOINTS],
-        };
-        let l = &cfg.robot.limits;
-        let s = 1.0 + LIMIT_SLACK;
-        let range = |i: usize| (l.q_max_rad[i] - l.q_min_rad[i]) * LIMIT_SLACK;
-        if (0..N_JOINTS).any(|i| {
-            !(sp.q_rad[i] >= l.q_min_rad[i] - range(i)
-                && sp.q_rad[i] <= l.q_max_rad[i] + range(i)
-                && sp.qd_rad_s[i].abs() <= l.qd_max_rad_s[i] * s
-                && sp.qdd_rad_s2[i].abs() <= l.qdd_max_rad_s2[i] * s)
-        }) {
-            self.violations += 1;
-        }
-        self.newest = Some(Newest {
-            sequence: sp.sequence,
-            time_ns: sp.time_ns,
-            q_rad: sp.q_rad,
-            qd_rad_s: sp.qd_rad_s,
-            qdd_rad_s2: sp.qdd_rad_s2,
-            jerk_rad_s3: jerk,
-        });
-        self.fresh = true;
-        self.last_rx_ns = now_ns;
-        self.received += 1;
     }
 }
 
@@ -321,8 +259,11 @@ pub fn run(
     let mut follower: Option<Follower> = None;
     let stale_ns = rsi.stale_cycles as u64 * wall_cycle_ns;
     let lead_ns = (rsi.apply_lead_cycles * wall_cycle_ns as f64) as u64;
-    let mut sps =
-        Setpoints { newest: None, fresh: false, last_rx_ns: 0, period_s: None, received: 0, violations: 0 };
+    let mut sps = Setpoints::new(opts.speed);
+    let mut playout = Playout::new((rsi.setpoint_delay_s / opts.speed * 1e9) as u64);
+    // Setpoints further apart than this (a daemon that slipped or sent nothing for a while)
+    // are not interpolated across.
+    let max_gap_ns = (MAX_INTERPOLATION_GAP_S / opts.speed * 1e9) as u64;
     let mut report = KukaReport::default();
     let mut total = histogram();
     let mut period = histogram();
@@ -360,7 +301,7 @@ pub fn run(
         let t_in = monotonic_ns();
         // The daemon's setpoints, drained on every wake-up.
         while let Ok(Some(sample)) = ports.setpoint.receive() {
-            sps.take(sample.payload(), t_in, stale_ns, opts.speed, cfg);
+            sps.take(sample.payload(), t_in, stale_ns, &cfg.robot.limits);
         }
         let (n, from) = match got {
             Ok(x) => x,
@@ -457,11 +398,10 @@ pub fn run(
         let f = follower.as_mut().expect("a session has a follower");
         if shutdown_deadline.is_none() {
             let t_apply = t_in + lead_ns;
-            let max_dt = sps.period_s.unwrap_or(0.0);
-            let target = sps.newest.map(|s| {
-                let dt = (t_apply as f64 - s.time_ns as f64) * 1e-9 * opts.speed;
-                (s.sequence, s.q_at(dt, max_dt))
-            });
+            let data_end = sps.buffer.newest().map(|n| n.time_ns + sps.buffer.period_ns());
+            let advance = session.ipo_cycles() * wall_cycle_ns;
+            let tau = playout.tau(t_apply, advance, f.mode() == Mode::Following, data_end);
+            let target = sps.buffer.at(tau, max_gap_ns);
             let fresh = std::mem::take(&mut sps.fresh);
             if let Some(change) = f.cycle(target, fresh) {
                 match change {

@@ -48,6 +48,8 @@ pub struct Session {
     last_rx_ns: u64,
     last_ipoc: u64,
     ipoc_step: Option<u64>,
+    /// IPO cycles the last accepted datagram's IPOC advanced (1 in a new session).
+    ipo_cycles: u64,
     q_rad: [f64; N_JOINTS],
     qd_rad_s: [f64; N_JOINTS],
     have_q: bool,
@@ -93,6 +95,7 @@ impl Session {
             last_rx_ns: 0,
             last_ipoc: 0,
             ipoc_step: None,
+            ipo_cycles: 1,
             q_rad: [0.0; N_JOINTS],
             qd_rad_s: [0.0; N_JOINTS],
             have_q: false,
@@ -222,7 +225,14 @@ impl Session {
         }
         self.q_rad = q;
         self.have_q = true;
+        self.ipo_cycles = steps;
         Ok(Accepted { new_session, resumed_after_ns })
+    }
+
+    /// IPO cycles the last accepted datagram's IPOC advanced over the one before (1 in a
+    /// new session): the KRC's own clock, free of the network's and our wake-up jitter.
+    pub fn ipo_cycles(&self) -> u64 {
+        self.ipo_cycles
     }
 
     /// Measured joint positions (rad), from the last AIPos.

@@ -6,7 +6,7 @@
 use orbitrig_ipc::state_flags::{ENABLED, FAULT, FT_VALID};
 use orbitrig_ipc::{ServoMode, Setpoint, State, bridge_link};
 
-use super::{CommandError, Servo, ServoCommand, ServoEvent};
+use super::{CommandError, Servo, ServoCommand, ServoEvent, Tick};
 use crate::runtime::config::Reaction;
 use crate::runtime::servo_tests::{
     DT, LAG, Robot1, Run, check_stream, drive, drive_with, monitors, q0, robot, settings, sine_plan,
@@ -183,7 +183,7 @@ fn every_state_drained_in_a_cycle_is_validated_and_obeyed() {
     bad.q_rad[0] = f64::NAN;
     let mut good = bot.state;
     good.sequence += 2;
-    assert!(servo.step(now(&run), &[bad, good], &mut sp));
+    assert!(servo.step(Tick::on_time(now(&run)), &[bad, good], &mut sp));
     run.modes.push(servo.mode());
     bot.state.sequence = good.sequence;
     bot.apply(&sp);
@@ -192,7 +192,7 @@ fn every_state_drained_in_a_cycle_is_validated_and_obeyed() {
     let newer = bot.state;
     let mut older = newer;
     older.sequence -= 2;
-    assert!(servo.step(now(&run), &[newer, newer, older], &mut sp));
+    assert!(servo.step(Tick::on_time(now(&run)), &[newer, newer, older], &mut sp));
     run.modes.push(servo.mode());
     bot.apply(&sp);
     assert_eq!(servo.counters().rejected_states, 2);
@@ -202,7 +202,7 @@ fn every_state_drained_in_a_cycle_is_validated_and_obeyed() {
     off.status_flags = 0;
     let mut on = bot.state;
     on.sequence += 1;
-    assert!(!servo.step(now(&run), &[off, on], &mut sp), "nothing sent in that cycle");
+    assert!(!servo.step(Tick::on_time(now(&run)), &[off, on], &mut sp), "nothing sent in that cycle");
     assert_eq!(servo.mode(), ServoMode::Holding);
     assert_eq!(servo.counters().bridge_disabled_stops, 1);
     // The last state said enabled: resumable at once.
@@ -252,7 +252,7 @@ fn round_trip_is_lag_plus_one_periods_and_the_link_is_reported() {
     st.peer_late_packets = 7;
     st.rejected_inputs = 3;
     let mut sp = Setpoint::zeroed();
-    servo.step(now, &[st], &mut sp);
+    servo.step(Tick::on_time(now), &[st], &mut sp);
     assert_eq!((servo.bridge().peer_late_packets, servo.bridge().rejected_inputs), (7, 3));
     drive(&mut servo, &mut bot, 30, Some(0), &mut run);
     let (link, age) = servo.bridge_link(now + 30_000_000);
@@ -283,7 +283,7 @@ fn the_tracking_lag_covers_a_following_delay_but_not_a_standing_robot() {
         let mut sp = Setpoint::zeroed();
         for k in 0..3000u64 {
             st.sequence = k + 1;
-            if servo.step((k + 1) * 1_000_000, &[st], &mut sp) {
+            if servo.step(Tick::on_time((k + 1) * 1_000_000), &[st], &mut sp) {
                 sent.push(sp);
                 st.last_setpoint_sequence = sp.sequence;
                 if !stands && sent.len() > BEHIND {

@@ -24,6 +24,37 @@ pub struct ServoSettings {
     pub monitors: MonitorConfig,
 }
 
+/// When a servo cycle runs (daemon `CLOCK_MONOTONIC`, ns).
+///
+/// The setpoint of a cycle is the commanded state at its **deadline**, whenever the thread
+/// actually woke: the plan is sampled on the deadline grid, so the wake-up jitter never
+/// reaches the motion, and a bridge that plays setpoints back on their `time_ns` reproduces
+/// the plan exactly. Deadlines the thread overran entirely are `skipped`: the plan advances
+/// over them (up to [`MAX_CATCH_UP_S`]) so it keeps the wall clock's pace.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Tick {
+    /// The cycle's deadline: the instant its setpoint applies (its `time_ns`).
+    pub deadline_ns: u64,
+    /// When the cycle woke (≥ the deadline): the ages of bridge states are taken from here.
+    pub now_ns: u64,
+    /// Deadlines skipped since the previous cycle.
+    pub skipped: u64,
+}
+
+impl Tick {
+    /// A cycle that woke exactly at its deadline `ns`, none skipped.
+    pub fn on_time(ns: u64) -> Self {
+        Self { deadline_ns: ns, now_ns: ns, skipped: 0 }
+    }
+}
+
+/// The longest overrun the plan catches up on (s). A robot bridge plays setpoints back a
+/// few milliseconds late (a jitter buffer), so it sees no gap in a plan that kept the
+/// clock's pace; after a longer stall the robot has stood, and a plan that had run on
+/// meanwhile would be out of its reach (the bridge re-syncs only within one step). Beyond
+/// this bound the plan time slips by the rest of the overrun instead.
+pub const MAX_CATCH_UP_S: f64 = 0.02;
+
 /// A request to the servo thread.
 #[derive(Debug)]
 pub enum ServoCommand {
@@ -170,4 +201,8 @@ pub struct ServoCounters {
     pub bridge_disabled_stops: u64,
     /// Replayed cycles whose state had `FT_VALID` clear: the γ_M check was suspended.
     pub ft_suspended_cycles: u64,
+    /// Skipped deadlines the plan advanced over (caught up).
+    pub caught_up_periods: u64,
+    /// Skipped deadlines beyond [`MAX_CATCH_UP_S`]: the plan time slipped by these.
+    pub slipped_periods: u64,
 }
