@@ -4,8 +4,10 @@
 //! state at that instant (`ipc/README.md`), even when the cycle woke late, and the plan has
 //! advanced over deadlines the daemon overran. The bridge keeps the recent setpoints
 //! ([`SetpointBuffer`]) and plays them back `delay` behind the time its correction applies,
-//! at a playback instant τ ([`Playout`]) that advances with the KRC's IPOC — the KRC is the
-//! clock — not with the arrival times of its datagrams. The correction at τ interpolates the
+//! at a playback instant τ ([`Playout`]) that advances by one IPO cycle per correction sent
+//! — the KRC is the clock — not with the arrival times of its datagrams. (A cycle the KRC got
+//! no reply for, it held the last correction: the robot stood, so the motion continues from
+//! there rather than jumping by the cycles it missed.) The correction at τ interpolates the
 //! two setpoints around τ with a quintic Hermite in q, q̇, q̈: the plan itself to O(h⁶), and
 //! C² across setpoints, so no acceleration step reaches the robot (nor its F/T sensor). The
 //! daemon's wake-up jitter, overruns shorter than the delay, and the KRC's datagram jitter
@@ -25,9 +27,11 @@ use crate::model::robot::N_JOINTS;
 /// Setpoints kept: 256 ms at 1 kHz, far beyond any useful delay.
 pub const CAPACITY: usize = 256;
 /// The playback clock's largest rate offset from real time while it catches up.
-pub const MAX_WARP: f64 = 0.05;
+/// (Small: the dynamic part of the payload's wrench grows with the speed squared, and
+/// Eq. 9 compares it with the plan's.)
+pub const MAX_WARP: f64 = 0.01;
 /// Largest change of the playback rate per IPO cycle.
-pub const RATE_SLEW: f64 = 5e-4;
+pub const RATE_SLEW: f64 = 1e-4;
 /// Outside the dead band, the rate offset is the remaining offset over this many cycles.
 const GAIN_CYCLES: f64 = 25.0;
 
@@ -184,8 +188,8 @@ impl Playout {
         self.rate
     }
 
-    /// τ for a correction that applies at `t_apply_ns`, `advance_ns` of KRC time (its IPO
-    /// cycles, in wall ns) after the previous one; `following`: the bridge follows the
+    /// τ for a correction that applies at `t_apply_ns`, `advance_ns` (one IPO cycle, in
+    /// wall ns) of robot motion after the previous one; `following`: the bridge follows the
     /// daemon (else τ is re-set to `delay` behind); `data_end_ns`: the newest setpoint's
     /// time plus one servo period (τ never passes it: the robot stands instead).
     pub fn tau(&mut self, t_apply_ns: u64, advance_ns: u64, following: bool, data_end_ns: Option<u64>) -> u64 {

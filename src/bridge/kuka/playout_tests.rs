@@ -102,7 +102,7 @@ fn a_restarted_daemon_begins_a_new_buffer_and_the_ring_keeps_the_newest() {
 }
 
 #[test]
-fn the_clock_ignores_datagram_jitter_and_follows_the_ipoc() {
+fn the_clock_ignores_datagram_jitter_and_advances_one_cycle_per_correction() {
     let (delay, cycle) = (8 * MS, 4 * MS);
     let mut p = Playout::new(delay);
     let mut seed = 3;
@@ -125,7 +125,7 @@ fn after_a_daemon_stall_the_clock_stands_then_catches_up_smoothly() {
     let mut p = Playout::new(delay);
     let (mut prev_tau, mut prev_rate) = (0u64, 1.0);
     let mut back_at = None;
-    for k in 0..1_000u64 {
+    for k in 0..3_000u64 {
         let t_apply = 1_000 * MS + k * cycle;
         // The daemon's setpoints reach 1 ms before now, except during a 30 ms stall.
         let now = t_apply - cycle;
@@ -145,7 +145,8 @@ fn after_a_daemon_stall_the_clock_stands_then_catches_up_smoothly() {
         (prev_tau, prev_rate) = (tau, p.rate());
     }
     let back_at = back_at.expect("back within the dead band");
-    assert!(back_at < 108 + 500, "back after {} cycles", back_at - 108);
+    // About 27 ms behind, caught up at ≤ 1 % after a 100-cycle ramp: ~3 s.
+    assert!(back_at < 108 + 1_000, "back after {} cycles", back_at - 108);
     // Not following: `delay` behind outright.
     let t = 2_000 * MS;
     assert_eq!(p.tau(t, cycle, false, None), t - delay);

@@ -399,8 +399,9 @@ pub fn run(
         if shutdown_deadline.is_none() {
             let t_apply = t_in + lead_ns;
             let data_end = sps.buffer.newest().map(|n| n.time_ns + sps.buffer.period_ns());
-            let advance = session.ipo_cycles() * wall_cycle_ns;
-            let tau = playout.tau(t_apply, advance, f.mode() == Mode::Following, data_end);
+            // One IPO cycle of motion per correction: cycles the KRC got no reply for, it
+            // held the last one (the robot stood).
+            let tau = playout.tau(t_apply, wall_cycle_ns, f.mode() == Mode::Following, data_end);
             let target = sps.buffer.at(tau, max_gap_ns);
             let fresh = std::mem::take(&mut sps.fresh);
             if let Some(change) = f.cycle(target, fresh) {

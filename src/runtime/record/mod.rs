@@ -33,8 +33,8 @@
 //! | `q1_rad`…, `qd1_rad_s`… | measured joint positions and velocities |
 //! | `fx_n`, `fy_n`, `fz_n`, `mx_nm`, `my_nm`, `mz_nm` | measured F/T wrench, sensor frame |
 //! | `applied_mode`, `applied_plan_time_s`, `applied_q1_rad`… | the applied setpoint as the servo sent it (`-`/`NaN` if no longer known) |
-//! | `ft_compared` | the measured wrench is compared with the plan (applied setpoint replaying, F/T valid, robot enabled and fault-free), as the Eq. 9 monitor does |
-//! | `planned_fx_n`…`planned_mz_nm` | planned wrench at the applied setpoint's plan time (`NaN` unless `ft_compared`) |
+//! | `ft_compared` | the measured wrench is compared with the plan (applied and judged setpoints replaying, F/T valid, robot enabled and fault-free), as the Eq. 9 monitor does |
+//! | `planned_fx_n`…`planned_mz_nm` | planned wrench at the plan time of the setpoint the Eq. 9 monitor judges the state against: the closest to the measured q of those sent within `tracking_lag_ms` before the applied one (`NaN` unless `ft_compared`) |
 //! | `gamma_m_force_n`, `gamma_m_torque_nm` | γ_M of the loaded plan (Eq. 9; `NaN` without a plan) |
 //!
 //! The tracking error is `q − applied_q` (the robot against the setpoint it says it
@@ -181,14 +181,18 @@ impl CycleRecord {
             r.applied_mode = Some(mode);
             r.applied_plan_time_s = plan_t_s;
             r.applied_q_rad = q;
+            // Eq. 9 takes the plan's wrench where the robot is: at the setpoint the state is
+            // judged against (the closest within the tracking lag), as the monitor does.
+            let judged = servo.judged_setpoint(&st.q_rad, st.last_setpoint_sequence);
             if mode == ServoMode::Replaying
                 && st.status_flags & state_flags::FT_VALID != 0
                 && !crate::runtime::servo::bridge::disabled(st.status_flags)
                 && st.last_setpoint_sequence >= servo.monitor_from_sequence()
                 && let Some(p) = plan
+                && let Some((ServoMode::Replaying, judged_t_s, _)) = judged
             {
                 r.ft_compared = true;
-                r.wrench_planned = p.planned_wrench(plan_t_s);
+                r.wrench_planned = p.planned_wrench(judged_t_s);
             }
         }
         r

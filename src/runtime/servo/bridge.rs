@@ -176,9 +176,10 @@ impl Servo {
     /// its plan time's wrench by Eq. 9's): of the setpoints from
     /// `tracking_lag_cycles` before the named one `acked` up to it (a robot interface's
     /// following delay: a KR C4's AIPos reflects a correction two or three IPO cycles after it
-    /// was sent), the closest in the largest joint error; never one sent before the robot was
-    /// last disabled. With no lag, the named setpoint.
-    fn followed_setpoint(&self, q: &[f64; N_JOINTS], acked: u64) -> Applied {
+    /// was sent), the closest in the largest joint error, then moved along the path to where
+    /// `q` projects between it and a neighbour ([`Self::between_setpoints`]); never one sent
+    /// before the robot was last disabled. With no lag, the named setpoint (so moved).
+    pub(super) fn followed_setpoint(&self, q: &[f64; N_JOINTS], acked: u64) -> Applied {
         let distance = |sp: &[f64; N_JOINTS]| {
             (0..N_JOINTS)
                 .map(|i| (q[i] - sp[i]).abs())
@@ -198,6 +199,33 @@ impl Servo {
             let d = distance(&a.q_rad);
             if d < best_distance {
                 (best, best_distance) = (*a, d);
+            }
+        }
+        self.between_setpoints(q, best)
+    }
+
+    /// `best` moved to where `q` projects onto the path from or to a neighbouring setpoint
+    /// of the same replay (plan time interpolated): Eq. 9 compares a wrench that changes
+    /// with the payload's orientation, so the plan time of the comparison matters to a
+    /// fraction of a servo period (at 1 rad/s, a 270 N weight turns 0.14 N per ms).
+    fn between_setpoints(&self, q: &[f64; N_JOINTS], best: Applied) -> Applied {
+        for n in [best.sequence.wrapping_sub(1), best.sequence + 1] {
+            let b = &self.history[(n as usize) % HISTORY];
+            if n == 0 || b.sequence != n || b.mode != best.mode || n < self.monitor_from_sequence {
+                continue;
+            }
+            let (mut num, mut den) = (0.0, 0.0);
+            for i in 0..N_JOINTS {
+                let d = b.q_rad[i] - best.q_rad[i];
+                num += (q[i] - best.q_rad[i]) * d;
+                den += d * d;
+            }
+            let f = num / den;
+            if den > 0.0 && f > 0.0 && f < 1.0 {
+                let mut at = best;
+                at.plan_t_s += f * (b.plan_t_s - best.plan_t_s);
+                at.q_rad = core::array::from_fn(|i| best.q_rad[i] + f * (b.q_rad[i] - best.q_rad[i]));
+                return at;
             }
         }
         best

@@ -321,3 +321,23 @@ fn start_with_ft_waits_for_a_valid_reading() {
     servo.command(ServoCommand::Start).unwrap();
     assert_eq!(servo.mode(), ServoMode::Approaching);
 }
+
+/// Eq. 9's planned wrench is taken where the robot is between two setpoints: a measured q
+/// on the chord between two replayed setpoints is judged at the interpolated plan time.
+#[test]
+fn a_robot_between_two_setpoints_is_judged_at_the_plan_time_between() {
+    let (servo, _, run) = started(3000);
+    assert_eq!(servo.mode(), ServoMode::Replaying);
+    let n = run.sent.len();
+    let (a, b) = (&run.sent[n - 5], &run.sent[n - 4]);
+    assert_eq!((a.mode, b.mode, b.sequence), (ServoMode::Replaying as u32, a.mode, a.sequence + 1));
+    let (ta, tb) = (run.plan_t[n - 5], run.plan_t[n - 4]);
+    for f in [0.25, 0.5, 0.9] {
+        let q: [f64; 6] = core::array::from_fn(|i| a.q_rad[i] + f * (b.q_rad[i] - a.q_rad[i]));
+        let (mode, t, _) = servo.judged_setpoint(&q, b.sequence).unwrap();
+        assert_eq!(mode, ServoMode::Replaying);
+        assert!((t - (ta + f * (tb - ta))).abs() < 1e-12, "f {f}: {t} vs {ta}..{tb}");
+    }
+    // Exactly at a setpoint: its own plan time.
+    assert_eq!(servo.judged_setpoint(&b.q_rad, b.sequence).unwrap().1, tb);
+}
