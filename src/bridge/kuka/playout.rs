@@ -4,10 +4,11 @@
 //! state at that instant (`ipc/README.md`), even when the cycle woke late, and the plan has
 //! advanced over deadlines the daemon overran. The bridge keeps the recent setpoints
 //! ([`SetpointBuffer`]) and plays them back `delay` behind the time its correction applies,
-//! at a playback instant τ ([`Playout`]) that advances by one IPO cycle per correction sent
-//! — the KRC is the clock — not with the arrival times of its datagrams. (A cycle the KRC got
-//! no reply for, it held the last correction: the robot stood, so the motion continues from
-//! there rather than jumping by the cycles it missed.) The correction at τ interpolates the
+//! at a playback instant τ ([`Playout`]) that advances by the KRC's IPO cycles — the KRC is
+//! the clock — not with the arrival times of its datagrams. (In a cycle the KRC got no reply
+//! for, it held the last correction: the robot stood. The run loop lets one correction
+//! advance τ by at most two cycles, so after a longer miss the motion continues from where
+//! the robot stood instead of jumping, and the catch-up below rejoins the timeline.) The correction at τ interpolates the
 //! two setpoints around τ with a quintic Hermite in q, q̇, q̈: the plan itself to O(h⁶), and
 //! C² across setpoints, so no acceleration step reaches the robot (nor its F/T sensor). The
 //! daemon's wake-up jitter, overruns shorter than the delay, and the KRC's datagram jitter
@@ -18,7 +19,8 @@
 //! the robot stands. τ stops there instead of jumping, and afterwards returns to `delay`
 //! behind at most [`MAX_WARP`] faster than real time, its rate changing by at most
 //! [`RATE_SLEW`] per IPO cycle, so the robot never sees a position step and its velocity
-//! changes smoothly. Offsets within a dead band of a quarter of the delay are left alone
+//! changes smoothly; it never falls more than [`MAX_LAG_NS`] behind, though (beyond, it
+//! keeps real time's pace and the robot rejoins in steps). Offsets within a dead band of a quarter of the delay are left alone
 //! (on a real KRC they are the slow drift between its clock and ours). While the bridge does
 //! not follow (holding, stale, a new session) τ is set to `delay` behind outright.
 
@@ -32,6 +34,11 @@ pub const CAPACITY: usize = 256;
 pub const MAX_WARP: f64 = 0.01;
 /// Largest change of the playback rate per IPO cycle.
 pub const RATE_SLEW: f64 = 1e-4;
+/// τ never falls further behind its target (`delay` behind) than this (ns): beyond, it
+/// keeps the target's pace, so every reaction of the daemon reaches the robot within
+/// `delay` + this, however often the host stalls (the robot then rejoins the timeline in
+/// steps, which the bridge's per-cycle bound still checks).
+pub const MAX_LAG_NS: u64 = 20_000_000;
 /// Outside the dead band, the rate offset is the remaining offset over this many cycles.
 const GAIN_CYCLES: f64 = 25.0;
 
@@ -188,8 +195,8 @@ impl Playout {
         self.rate
     }
 
-    /// τ for a correction that applies at `t_apply_ns`, `advance_ns` (one IPO cycle, in
-    /// wall ns) of robot motion after the previous one; `following`: the bridge follows the
+    /// τ for a correction that applies at `t_apply_ns`, `advance_ns` (IPO cycles, in wall
+    /// ns) of robot motion after the previous one; `following`: the bridge follows the
     /// daemon (else τ is re-set to `delay` behind); `data_end_ns`: the newest setpoint's
     /// time plus one servo period (τ never passes it: the robot stands instead).
     pub fn tau(&mut self, t_apply_ns: u64, advance_ns: u64, following: bool, data_end_ns: Option<u64>) -> u64 {
@@ -208,7 +215,7 @@ impl Playout {
                     .min(MAX_WARP);
                 let want = 1.0 + excess.signum() * offset;
                 self.rate += (want - self.rate).clamp(-RATE_SLEW, RATE_SLEW);
-                let next = prev + (advance_ns as f64 * self.rate) as u64;
+                let next = (prev + (advance_ns as f64 * self.rate) as u64).max(target.saturating_sub(MAX_LAG_NS));
                 // Past the data the robot stands rather than jump later; never backwards.
                 data_end_ns.map_or(next, |end| next.min(end.max(prev)))
             }

@@ -129,7 +129,7 @@ fn after_a_daemon_stall_the_clock_stands_then_catches_up_smoothly() {
         let t_apply = 1_000 * MS + k * cycle;
         // The daemon's setpoints reach 1 ms before now, except during a 30 ms stall.
         let now = t_apply - cycle;
-        let data_end = if (100..108).contains(&k) { 1_000 * MS + 99 * cycle - cycle } else { now } + MS;
+        let data_end = if (100..105).contains(&k) { 1_000 * MS + 99 * cycle - cycle } else { now } + MS;
         let tau = p.tau(t_apply, cycle, true, Some(data_end));
         assert!(tau <= data_end);
         if k > 0 {
@@ -139,14 +139,21 @@ fn after_a_daemon_stall_the_clock_stands_then_catches_up_smoothly() {
         }
         let behind = (t_apply - delay) as f64 - tau as f64;
         // Back to the edge of the dead band (it approaches it from outside).
-        if k > 108 && back_at.is_none() && behind.abs() <= delay as f64 / 4.0 + 50e3 {
+        if k > 105 && back_at.is_none() && behind.abs() <= delay as f64 / 4.0 + 50e3 {
             back_at = Some(k);
         }
         (prev_tau, prev_rate) = (tau, p.rate());
     }
     let back_at = back_at.expect("back within the dead band");
-    // About 27 ms behind, caught up at ≤ 1 % after a 100-cycle ramp: ~3 s.
-    assert!(back_at < 108 + 1_000, "back after {} cycles", back_at - 108);
+    // About 15 ms behind, caught up at ≤ 1 % after a 100-cycle ramp: ~2 s.
+    assert!(back_at < 105 + 1_000, "back after {} cycles", back_at - 105);
+    // Datagrams every 4 ms, but the KRC's clock says 2 ms each (as if every other cycle went
+    // unanswered): τ falls behind, but never by more than MAX_LAG_NS.
+    for k in 0..2_000u64 {
+        let t_apply = 20_000 * MS + k * cycle;
+        let tau = p.tau(t_apply, cycle / 2, true, None);
+        assert!(t_apply - delay - tau <= MAX_LAG_NS, "{} ms behind", (t_apply - delay - tau) / MS);
+    }
     // Not following: `delay` behind outright.
     let t = 2_000 * MS;
     assert_eq!(p.tau(t, cycle, false, None), t - delay);

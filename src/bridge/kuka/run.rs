@@ -122,6 +122,8 @@ const RX_CAPACITY: usize = 2048;
 /// overruns of up to `runtime::servo::MAX_CATCH_UP_S`, so wider gaps mean it slipped or
 /// paused sending.
 const MAX_INTERPOLATION_GAP_S: f64 = 0.025;
+/// IPO cycles of motion one correction may advance the playback by.
+const MAX_REJOIN_CYCLES: u64 = 2;
 /// ASPos against start + AK: the documents' decimals (RSI's Precision, 4 by default, and
 /// our 6) apart.
 const ASPOS_TOL_DEG: f64 = 1e-3;
@@ -399,9 +401,13 @@ pub fn run(
         if shutdown_deadline.is_none() {
             let t_apply = t_in + lead_ns;
             let data_end = sps.buffer.newest().map(|n| n.time_ns + sps.buffer.period_ns());
-            // One IPO cycle of motion per correction: cycles the KRC got no reply for, it
-            // held the last one (the robot stood).
-            let tau = playout.tau(t_apply, wall_cycle_ns, f.mode() == Mode::Following, data_end);
+            // The KRC's cycles since the last datagram, but at most MAX_REJOIN_CYCLES: in
+            // a cycle it got no reply for, the KRC held the last correction (the robot
+            // stood); the motion rejoins the plan's timeline at once after a short miss (at
+            // most twice the plan's speed for a cycle, inside `max_step_deg`), and by the
+            // playback's catch-up after a longer one.
+            let advance = session.ipo_cycles().min(MAX_REJOIN_CYCLES) * wall_cycle_ns;
+            let tau = playout.tau(t_apply, advance, f.mode() == Mode::Following, data_end);
             let target = sps.buffer.at(tau, max_gap_ns);
             let fresh = std::mem::take(&mut sps.fresh);
             if let Some(change) = f.cycle(target, fresh) {
