@@ -71,7 +71,7 @@ fn run_krc(krc: &Krc, start: &[f64; 6], first_ipoc: u64, cycles: usize) -> Vec<(
     out
 }
 
-fn setup(tag: &str, wide_step: bool) -> (String, Guard, Krc) {
+fn setup(tag: &str, wide_step: bool, extra: &[(&str, &str)]) -> (String, Guard, Krc) {
     let prefix = prefix(tag);
     // A wide step bound: a stall of this test's KRC thread (the real one does not stall)
     // must not fault; the bound itself is tested below.
@@ -86,6 +86,7 @@ fn setup(tag: &str, wide_step: bool) -> (String, Guard, Krc) {
     if wide_step {
         replace.extend_from_slice(&wide);
     }
+    replace.extend_from_slice(extra);
     let config = bridge_config(tag, &replace);
     let rsi: SocketAddr = format!("127.0.0.1:{}", free_port()).parse().unwrap();
     let bridge = spawn_bridge(&prefix, &config, rsi, &["--no-netft"]);
@@ -100,7 +101,7 @@ fn setup(tag: &str, wide_step: bool) -> (String, Guard, Krc) {
 fn the_correction_follows_the_daemon_at_1_khz_and_250_hz() {
     let _one_at_a_time = real_time_run();
     for rate_hz in [1000.0, 250.0] {
-        let (prefix, bridge, krc) = setup(&format!("follow{}", rate_hz as u32), true);
+        let (prefix, bridge, krc) = setup(&format!("follow{}", rate_hz as u32), true, &[]);
         let first = first_reply(&krc, 1000);
         std::thread::sleep(Duration::from_millis(100)); // that session ends: a fresh one below
         let t0 = now_ns();
@@ -115,13 +116,14 @@ fn the_correction_follows_the_daemon_at_1_khz_and_250_hz() {
         daemon.join().unwrap();
         let answered = log.iter().filter(|(_, _, s)| s.is_some()).count();
         assert!(answered >= 490, "{answered} of 500 answered within 3 ms at {rate_hz} Hz");
-        // Each correction is the motion at some time near its datagram (+1 cycle lead, the
-        // daemon's own period, scheduling delays of the test's threads on a loaded machine):
-        // within 2e-3 deg of the curve in [-20, +50] ms.
+        // Each correction is the motion at some time near its datagram: one cycle of lead, the
+        // bridge's playback `setpoint_delay_ms` (8) behind ± its dead band (2), at most
+        // `playout::MAX_LAG_NS` (20) further behind after stalls, the daemon's own period:
+        // within 2e-3 deg of the curve in [-35, +10] ms.
         let mut worst: f64 = 0.0;
         for (t, _, sen) in log.iter().skip(100) {
             let Some(s) = sen else { continue };
-            let best = (-200..=500)
+            let best = (-350..=100)
                 .map(|k| {
                     let tau = (*t as f64 - t0 as f64) * 1e-9 + k as f64 * 1e-4;
                     let a = axes_of_q(&motion(tau).0);
@@ -159,7 +161,9 @@ fn the_correction_follows_the_daemon_at_1_khz_and_250_hz() {
 #[test]
 fn stale_setpoints_hold_and_a_jump_is_never_sent() {
     let _one_at_a_time = real_time_run();
-    let (prefix, bridge, krc) = setup("stale", false);
+    // This scripted daemon publishes one position per exchange (q̇ = q̈ = 0), so it is played
+    // back without the jitter buffer's delay: each reply answers the newest setpoint.
+    let (prefix, bridge, krc) = setup("stale", false, &[("setpoint_delay_ms = 8.0", "setpoint_delay_ms = 0.0")]);
     let first = first_reply(&krc, 10);
     std::thread::sleep(Duration::from_millis(100));
     let mut daemon = Daemon::open(&prefix);
@@ -236,7 +240,7 @@ fn stale_setpoints_hold_and_a_jump_is_never_sent() {
 #[test]
 fn sigterm_answers_with_the_held_correction_then_exits() {
     let _one_at_a_time = real_time_run();
-    let (prefix, mut bridge, krc) = setup("term", true);
+    let (prefix, mut bridge, krc) = setup("term", true, &[]);
     let first = first_reply(&krc, 100);
     let mut daemon = Daemon::open(&prefix);
     let mut ipoc = first;

@@ -185,7 +185,7 @@ pub struct Playout {
 }
 
 impl Playout {
-    /// A clock `delay_ns` behind.
+    /// A clock `delay_ns` behind (0: none, τ is the time the correction applies).
     pub fn new(delay_ns: u64) -> Self {
         Self { delay_ns, tau_ns: None, rate: 1.0 }
     }
@@ -201,6 +201,11 @@ impl Playout {
     /// time plus one servo period (τ never passes it: the robot stands instead).
     pub fn tau(&mut self, t_apply_ns: u64, advance_ns: u64, following: bool, data_end_ns: Option<u64>) -> u64 {
         let target = t_apply_ns.saturating_sub(self.delay_ns);
+        if self.delay_ns == 0 {
+            // No buffer: the newest setpoint at the time the correction applies (`at`
+            // extrapolates it for at most one servo period).
+            return target;
+        }
         let tau = match self.tau_ns {
             Some(prev) if following => {
                 // How far τ, advanced by this cycle at the current rate, would be behind.

@@ -158,3 +158,12 @@ fn after_a_daemon_stall_the_clock_stands_then_catches_up_smoothly() {
     let t = 2_000 * MS;
     assert_eq!(p.tau(t, cycle, false, None), t - delay);
 }
+
+#[test]
+fn without_a_delay_tau_is_the_time_the_correction_applies() {
+    let mut p = Playout::new(0);
+    for k in 0..10u64 {
+        let t = 1_000 * MS + k * 7 * MS;
+        assert_eq!(p.tau(t, 4 * MS, k > 0, Some(t - 3 * MS)), t);
+    }
+}
