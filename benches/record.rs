@@ -11,8 +11,8 @@ use sine::{SinePlan, sine_plan};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use orbitrig::config::robot::load_robot;
+use orbitrig::motion::limits::SetpointLimits;
 use orbitrig::runtime::config::{MonitorConfig, Reaction};
-use orbitrig::runtime::limits::SetpointLimits;
 use orbitrig::runtime::record::{CycleClock, CycleRecord, RecordRing};
 use orbitrig::runtime::servo::{Servo, ServoCommand, ServoSettings, Tick};
 use orbitrig_ipc::{ServoMode, Setpoint, State, state_flags};

@@ -20,7 +20,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use hdrhistogram::Histogram;
-use orbitrig::bridge::kuka::os::{fifo, monotonic_ns};
+use orbitrig::rt::{fifo, monotonic_ns};
 
 struct Kill(Child);
 

@@ -26,10 +26,10 @@ use std::time::Duration;
 
 use hdrhistogram::Histogram;
 use orbitrig::config::robot::load_robot;
+use orbitrig::rt::{monotonic_ns, setup_current_thread, sleep_until_ns};
 use orbitrig::runtime::config::load_daemon_config;
 use orbitrig::runtime::daemon::{DaemonOptions, run as run_daemon};
 use orbitrig::runtime::plan::{PlanSource, ScenarioPlanSource};
-use orbitrig::runtime::rt::{monotonic_ns, setup_current_thread, sleep_until_ns};
 use orbitrig_ipc::{BridgePorts, DaemonPorts, ServiceNames, Setpoint};
 
 struct Kill(Child);

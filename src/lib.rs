@@ -6,4 +6,5 @@ pub mod model;
 pub mod motion;
 pub mod plan;
 pub mod report;
+pub mod rt;
 pub mod runtime;

@@ -1,13 +1,13 @@
 //! `orbitrig-bridge-mock`: the mock robot interface process (also `orbitrig bridge-mock`).
-//! Parses arguments and calls [`orbitrig::runtime::bridge_mock::run`]; prints its report
+//! Parses arguments and calls [`orbitrig::bridge::mock::run`]; prints its report
 //! as one JSON line at exit.
 
 use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::Parser;
-use orbitrig::runtime::bridge_args::{BridgeMockArgs, DaemonSide};
-use orbitrig::runtime::bridge_mock::run;
+use orbitrig::bridge::mock::args::{BridgeMockArgs, DaemonSide};
+use orbitrig::bridge::mock::run;
 
 #[derive(Debug, Parser)]
 #[command(

@@ -43,16 +43,7 @@ impl ServoConfig {
     }
 }
 
-/// Real-time set-up requests (all best effort).
-#[derive(Debug, Clone, PartialEq)]
-pub struct RtConfig {
-    /// SCHED_FIFO priority of the servo thread, 1…99; 0 = do not ask.
-    pub fifo_priority: i32,
-    /// `mlockall(MCL_CURRENT | MCL_FUTURE)`.
-    pub lock_memory: bool,
-    /// CPUs the servo thread may run on; empty = any.
-    pub cpus: Vec<usize>,
-}
+pub use crate::rt::RtConfig;
 
 /// Monitor thresholds and reactions.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -28,14 +28,14 @@ use orbitrig_ipc::{
 
 use super::config::DaemonConfig;
 use super::event_log::{LogEvent, LogThrottle, log_event};
-use super::limits::SetpointLimits;
 use super::notify::{Notifier, ServicePulse};
 use super::plan::{PlanSource, ServoPlan};
 use super::record::{CycleClock, CycleRecord, RecordRing, Recorder, RecorderStartError};
-use super::rt::{RtReport, monotonic_ns, setup_current_thread, sleep_until_ns};
 use super::servo::{CommandError, Servo, ServoCommand, ServoCounters, ServoSettings, Tick};
 use crate::config::error::cut_at_word;
 use crate::model::robot::Robot;
+use crate::motion::limits::SetpointLimits;
+use crate::rt::{RtReport, monotonic_ns, setup_current_thread, sleep_until_ns};
 
 /// How to run the daemon.
 #[derive(Debug)]

@@ -5,8 +5,8 @@
 //! per interval, with the number suppressed in between.
 
 use super::monitors::Alarm;
-use super::rt::{RtReport, monotonic_ns};
 use super::servo::ServoEvent;
+use crate::rt::{RtReport, monotonic_ns};
 
 /// What the servo thread hands the logger thread (through a bounded channel, `try_send`).
 pub(super) enum LogEvent {

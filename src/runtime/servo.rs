@@ -193,7 +193,11 @@ impl Servo {
     /// The setpoint a state at `q_rad` naming `sequence` applied is judged against by the
     /// tracking and Eq. 9 monitors (the closest within the tracking lag before it): its
     /// mode, plan time and q (allocation-free; used by the per-cycle record).
-    pub fn judged_setpoint(&self, q_rad: &[f64; N_JOINTS], sequence: u64) -> Option<(ServoMode, f64, [f64; N_JOINTS])> {
+    pub fn judged_setpoint(
+        &self,
+        q_rad: &[f64; N_JOINTS],
+        sequence: u64,
+    ) -> Option<(ServoMode, f64, [f64; N_JOINTS])> {
         self.applied_setpoint(sequence)?;
         let a = self.followed_setpoint(q_rad, sequence);
         Some((a.mode, a.plan_t_s, a.q_rad))

@@ -4,13 +4,13 @@
 use orbitrig_ipc::{ServoMode, Setpoint, State, state_flags};
 
 use super::config::{MonitorConfig, Reaction};
-use super::limits::SetpointLimits;
 use super::monitors::Alarm;
 use super::plan::ServoPlan;
 use super::servo::{CommandError, Servo, ServoCommand, ServoEvent, ServoSettings, Tick};
 use crate::config::robot::load_robot;
 use crate::model::dynamics::Dynamics;
 use crate::model::robot::{JointVector, N_JOINTS, Robot};
+use crate::motion::limits::SetpointLimits;
 use crate::plan::trajectory::JointTrajectory;
 
 pub(super) const DT: f64 = 1e-3;

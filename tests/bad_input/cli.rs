@@ -14,8 +14,8 @@ use std::time::Duration;
 
 use bad_input_support::mutate::reseal;
 use bad_input_support::{read, root, write_fixture};
+use orbitrig::bridge::mock::read_record;
 use orbitrig::config::plan_file::render;
-use orbitrig::runtime::bridge_mock::read_record;
 use orbitrig_ipc::ServoMode;
 use runtime_support::{bridge, config_with, daemon_bare, prefix, wait_status};
 use serde_json::Value;

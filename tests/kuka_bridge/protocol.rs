@@ -163,7 +163,8 @@ fn stale_setpoints_hold_and_a_jump_is_never_sent() {
     let _one_at_a_time = real_time_run();
     // This scripted daemon publishes one position per exchange (q̇ = q̈ = 0), so it is played
     // back without the jitter buffer's delay: each reply answers the newest setpoint.
-    let (prefix, bridge, krc) = setup("stale", false, &[("setpoint_delay_ms = 8.0", "setpoint_delay_ms = 0.0")]);
+    let (prefix, bridge, krc) =
+        setup("stale", false, &[("setpoint_delay_ms = 8.0", "setpoint_delay_ms = 0.0")]);
     let first = first_reply(&krc, 10);
     std::thread::sleep(Duration::from_millis(100));
     let mut daemon = Daemon::open(&prefix);

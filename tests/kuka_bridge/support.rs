@@ -19,7 +19,7 @@ pub fn prefix(tag: &str) -> String {
 }
 
 pub fn now_ns() -> u64 {
-    orbitrig::bridge::kuka::os::monotonic_ns()
+    orbitrig::rt::monotonic_ns()
 }
 
 /// The KR60's axis map (kr60.toml): A = sign * q[deg].

@@ -5,7 +5,7 @@
 //! setpoint is where the robot stood and `ctl resume` re-approaches and finishes the plan,
 //! with 0 limit violations counted by the bridge.
 
-use orbitrig::runtime::bridge_mock::read_record;
+use orbitrig::bridge::mock::read_record;
 use orbitrig_ipc::state_flags::{ENABLED, FAULT};
 use orbitrig_ipc::{ServoMode, bridge_link};
 

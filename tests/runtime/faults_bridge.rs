@@ -14,7 +14,7 @@ use crate::runtime_support;
 use std::time::Duration;
 
 use crate::SERIAL;
-use orbitrig::runtime::bridge_mock::read_record;
+use orbitrig::bridge::mock::read_record;
 use orbitrig_ipc::{ServoMode, Setpoint, Status};
 use runtime_support::{
     Disturbed, FAULT_DT, Tap, bridge_report, check_stream_dt, ctl_until, daemon, default_q0, fault_bridge,

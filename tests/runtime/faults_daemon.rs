@@ -8,7 +8,7 @@ use crate::runtime_support;
 use std::time::Duration;
 
 use crate::SERIAL;
-use orbitrig::runtime::bridge_mock::read_record;
+use orbitrig::bridge::mock::read_record;
 use orbitrig_ipc::{ServoMode, Setpoint};
 use runtime_support::{
     Disturbed, FAULT_DT, bridge_report, check_stream_dt, ctl_until, daemon, daemon_bare, default_q0,

@@ -8,12 +8,12 @@ use std::path::Path;
 use std::time::Duration;
 
 use crate::SERIAL;
+use orbitrig::bridge::mock::read_record;
 use orbitrig::config::scenario::load_scenario;
 use orbitrig::model::robot::N_JOINTS;
 use orbitrig::motion::interpolate::CubicTrack;
 use orbitrig::plan::Planner;
 use orbitrig::plan::trajectory::JointSplines;
-use orbitrig::runtime::bridge_mock::read_record;
 use orbitrig_ipc::{ServoMode, Setpoint};
 use runtime_support::{
     DT, bridge, bridge_report, check_stream, config_with, daemon, daemon_bare, orbitrig, prefix, robot, root,

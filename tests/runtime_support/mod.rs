@@ -162,7 +162,7 @@ impl Tap {
         let (ready_tx, ready_rx) = std::sync::mpsc::channel();
         let (s, p) = (stop.clone(), prefix.to_string());
         let handle = std::thread::spawn(move || {
-            let _ = orbitrig::runtime::rt::setup_current_thread(&orbitrig::runtime::config::RtConfig {
+            let _ = orbitrig::rt::setup_current_thread(&orbitrig::rt::RtConfig {
                 fifo_priority: 60,
                 lock_memory: false,
                 cpus: vec![],
@@ -233,17 +233,26 @@ pub fn check_stream(robot: &orbitrig::model::robot::Robot, sent: &[orbitrig_ipc:
 pub fn check_stream_dt(robot: &orbitrig::model::robot::Robot, sent: &[orbitrig_ipc::Setpoint], dt: f64) {
     let l = &robot.limits;
     // Setpoints are stamped with their deadlines, so gaps are whole periods (of wall time,
-    // whatever the speed-up): a daemon that overran sends the state at its next deadline.
-    let wall_period = sent.windows(2).map(|w| w[1].time_ns.saturating_sub(w[0].time_ns)).filter(|&g| g > 0).min();
+    // whatever the speed-up): a daemon that overran sends the state at its next deadline,
+    // the motion having advanced over the skipped ones up to its catch-up bound.
+    let wall_period =
+        sent.windows(2).map(|w| w[1].time_ns.saturating_sub(w[0].time_ns)).filter(|&g| g > 0).min();
+    let catch_up = (orbitrig::runtime::servo::MAX_CATCH_UP_S / dt).floor();
     for w in sent.windows(2) {
         assert_eq!(w[1].sequence, w[0].sequence + 1, "gap after {}", w[0].sequence);
-        let periods = wall_period.map_or(1.0, |p| ((w[1].time_ns - w[0].time_ns) as f64 / p as f64).round().max(1.0));
+        let periods = wall_period.map_or(1.0, |p| {
+            ((w[1].time_ns - w[0].time_ns) as f64 / p as f64).round().clamp(1.0, 1.0 + catch_up)
+        });
         let h = periods * dt;
         for i in 0..6 {
             let v_fd = (w[1].q_rad[i] - w[0].q_rad[i]) / h;
             let v_mean = 0.5 * (w[1].qd_rad_s[i] + w[0].qd_rad_s[i]);
             let tol = (1.01 * l.qddd_max_rad_s3[i] * h * h / 12.0).max(1e-3);
-            assert!((v_fd - v_mean).abs() < tol, "q̇ inconsistent with q at {}", w[1].sequence);
+            assert!(
+                (v_fd - v_mean).abs() < tol,
+                "q̇ inconsistent with q at {} ({periods} periods after the last; {v_fd} vs {v_mean}, joint {i})",
+                w[1].sequence
+            );
             assert!(w[1].q_rad[i] >= l.q_min_rad[i] - 1e-5 && w[1].q_rad[i] <= l.q_max_rad[i] + 1e-5);
             assert!(w[1].qd_rad_s[i].abs() <= l.qd_max_rad_s[i] * 1.01);
             assert!(w[1].qdd_rad_s2[i].abs() <= l.qdd_max_rad_s2[i] * 1.01);

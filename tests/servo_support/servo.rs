@@ -2,8 +2,8 @@
 //! with the sine plan loaded.
 
 use orbitrig::model::robot::{N_JOINTS, Robot};
+use orbitrig::motion::limits::SetpointLimits;
 use orbitrig::runtime::config::{MonitorConfig, Reaction};
-use orbitrig::runtime::limits::SetpointLimits;
 use orbitrig::runtime::servo::{Servo, ServoCommand, ServoSettings};
 
 use super::sine::{SinePlan, sine_plan};

@@ -5,8 +5,8 @@
 use std::io::Write;
 
 use anyhow::Context;
-use orbitrig::runtime::bridge_args::{BridgeMockArgs, DaemonSide};
-use orbitrig::runtime::bridge_mock::run as run_mock;
+use orbitrig::bridge::mock::args::{BridgeMockArgs, DaemonSide};
+use orbitrig::bridge::mock::run as run_mock;
 
 pub fn run(args: &BridgeMockArgs, out: &mut dyn Write) -> anyhow::Result<()> {
     let daemon = match &args.config {

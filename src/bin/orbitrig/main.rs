@@ -62,7 +62,7 @@ enum Command {
     /// Summary and SVG figures of a per-cycle record (tracking, F/T against gamma_M, lateness).
     Report(report::ReportArgs),
     /// The mock robot interface (also the `orbitrig-bridge-mock` binary).
-    BridgeMock(orbitrig::runtime::bridge_args::BridgeMockArgs),
+    BridgeMock(orbitrig::bridge::mock::args::BridgeMockArgs),
     /// The KUKA RSI + ATI Net F/T bridge (also the `orbitrig-bridge-kuka` binary).
     BridgeKuka(orbitrig::bridge::kuka::args::BridgeKukaArgs),
     /// A KR C4 RSI simulator (the controller side of the KUKA bridge), for tests and dry runs.

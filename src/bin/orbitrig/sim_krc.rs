@@ -154,7 +154,7 @@ pub fn run_cli(a: &SimKrcArgs, out: &mut dyn Write) -> anyhow::Result<()> {
         bail!("--fifo-priority: must be in [0, 99] ({})", a.fifo_priority);
     }
     if a.fifo_priority > 0
-        && let Err(e) = orbitrig::bridge::kuka::os::fifo(a.fifo_priority)
+        && let Err(e) = orbitrig::rt::fifo(a.fifo_priority)
     {
         eprintln!("sim-krc: SCHED_FIFO {} refused ({e}): running at normal priority", a.fifo_priority);
     }

@@ -1,26 +1,10 @@
-//! The OS services the bridge needs: `CLOCK_MONOTONIC` in nanoseconds (the daemon
-//! stamps its setpoints with it, on the same host), SCHED_FIFO for the calling thread, and
-//! SIGUSR1 as the tare command.
+//! The OS services only the KUKA bridge needs: SIGUSR1 as the tare command, what the
+//! kernel has queued on the RSI socket, whether a UDP port is bound. (The clock and
+//! SCHED_FIFO are [`crate::rt`]'s, shared with the daemon: the daemon stamps its setpoints
+//! with the same `CLOCK_MONOTONIC`.)
 //! They need `unsafe` (libc calls without a safe wrapper in our dependencies); each block
 //! states why it is sound.
 #![allow(unsafe_code)]
-
-/// `CLOCK_MONOTONIC` now (ns).
-pub fn monotonic_ns() -> u64 {
-    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
-    // SAFETY: `ts` is a valid, writable timespec for the duration of the call.
-    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
-}
-
-/// Puts the calling thread under SCHED_FIFO at `priority` (1..99); the OS error if refused.
-pub fn fifo(priority: i32) -> Result<(), std::io::Error> {
-    let param = libc::sched_param { sched_priority: priority };
-    // SAFETY: `pthread_self()` is the calling thread, alive for the call; `param` is a valid,
-    // initialised `sched_param` that outlives the call.
-    let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) };
-    if rc == 0 { Ok(()) } else { Err(std::io::Error::from_raw_os_error(rc)) }
-}
 
 static TARE_REQUESTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 

@@ -199,7 +199,13 @@ impl Playout {
     /// ns) of robot motion after the previous one; `following`: the bridge follows the
     /// daemon (else τ is re-set to `delay` behind); `data_end_ns`: the newest setpoint's
     /// time plus one servo period (τ never passes it: the robot stands instead).
-    pub fn tau(&mut self, t_apply_ns: u64, advance_ns: u64, following: bool, data_end_ns: Option<u64>) -> u64 {
+    pub fn tau(
+        &mut self,
+        t_apply_ns: u64,
+        advance_ns: u64,
+        following: bool,
+        data_end_ns: Option<u64>,
+    ) -> u64 {
         let target = t_apply_ns.saturating_sub(self.delay_ns);
         if self.delay_ns == 0 {
             // No buffer: the newest setpoint at the time the correction applies (`at`
@@ -220,7 +226,8 @@ impl Playout {
                     .min(MAX_WARP);
                 let want = 1.0 + excess.signum() * offset;
                 self.rate += (want - self.rate).clamp(-RATE_SLEW, RATE_SLEW);
-                let next = (prev + (advance_ns as f64 * self.rate) as u64).max(target.saturating_sub(MAX_LAG_NS));
+                let next =
+                    (prev + (advance_ns as f64 * self.rate) as u64).max(target.saturating_sub(MAX_LAG_NS));
                 // Past the data the robot stands rather than jump later; never backwards.
                 data_end_ns.map_or(next, |end| next.min(end.max(prev)))
             }

@@ -30,7 +30,13 @@ fn the_quintic_hermite_reproduces_a_quintic_exactly() {
     let dp = |t: f64| (1..6).rev().fold(0.0, |acc, k| acc * t + k as f64 * c[k]);
     let ddp = |t: f64| (2..6).rev().fold(0.0, |acc, k| acc * t + (k * (k - 1)) as f64 * c[k]);
     let (t0, h) = (0.4, 0.25);
-    let at = |t: f64| Sample { sequence: 0, time_ns: 0, q_rad: [p(t); 6], qd_rad_s: [dp(t); 6], qdd_rad_s2: [ddp(t); 6] };
+    let at = |t: f64| Sample {
+        sequence: 0,
+        time_ns: 0,
+        q_rad: [p(t); 6],
+        qd_rad_s: [dp(t); 6],
+        qdd_rad_s2: [ddp(t); 6],
+    };
     let (a, b) = (at(t0), at(t0 + h));
     for k in 0..=20 {
         let s = k as f64 / 20.0;
@@ -62,7 +68,7 @@ fn playback_between_setpoints_is_the_plan_even_across_overrun_gaps() {
             assert!((q[j] - want[j]).abs() < 1e-9, "t = {t} ns, joint {j}: {} vs {}", q[j], want[j]);
         }
         // Named: the newest setpoint at or before t.
-        let named = (0..buf.len).map(|i| buf.get(i)).filter(|x| x.time_ns <= t).last().unwrap();
+        let named = (0..buf.len).rev().map(|i| buf.get(i)).find(|x| x.time_ns <= t).unwrap();
         assert_eq!(s, named.sequence);
         t += 137_000;
     }

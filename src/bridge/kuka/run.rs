@@ -21,7 +21,6 @@ use super::config::{KukaConfig, NetFtConfig, Tare as TarePolicy};
 use super::events::{self, Event, LatencySummary, Log, Rejection};
 use super::follow::{Bounds, Follower, Mode};
 use super::ft_shared::{FtSample, FtShared};
-use super::os::monotonic_ns;
 use super::playout::Playout;
 use super::rsi_xml::{SEN_CAPACITY, format_sen, parse_rob};
 use super::session::{Foreign, Session};
@@ -29,6 +28,7 @@ use super::setpoints::Setpoints;
 use super::tare::Tare;
 use crate::model::dynamics::ft_sensor::wrench_from_joints;
 use crate::model::robot::{JointVector, N_JOINTS};
+use crate::rt::monotonic_ns;
 
 /// How to run (the file plus the command line's overrides).
 #[derive(Debug, Clone)]
@@ -224,7 +224,7 @@ pub fn run(
     let local = socket.local_addr().unwrap_or(listen);
 
     if cfg.fifo_priority > 0
-        && let Err(e) = super::os::fifo(cfg.fifo_priority)
+        && let Err(e) = crate::rt::fifo(cfg.fifo_priority)
     {
         tracing::warn!(
             "SCHED_FIFO {} refused ({e}): the RSI loop runs at normal priority",

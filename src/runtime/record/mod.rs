@@ -267,8 +267,8 @@ impl RecordRing {
 mod tests {
     use super::*;
     use crate::model::robot::JointLimits;
+    use crate::motion::limits::SetpointLimits;
     use crate::runtime::config::{MonitorConfig, Reaction};
-    use crate::runtime::limits::SetpointLimits;
     use crate::runtime::servo::ServoSettings;
 
     fn rec(cycle: u64) -> CycleRecord {

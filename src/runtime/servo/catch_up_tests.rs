@@ -87,3 +87,18 @@ fn an_overrun_beyond_the_bound_slips_the_plan_by_the_rest() {
     let c = servo.counters();
     assert_eq!((c.caught_up_periods, c.slipped_periods, c.limit_rejections), (bound, extra, 0));
 }
+
+#[test]
+fn overruns_across_the_end_of_the_replay_and_through_the_stop_change_nothing_either() {
+    let (regular, _) = run(&BTreeMap::new(), 0);
+    let end = *regular.iter().rev().find(|(_, s)| s.mode == ServoMode::Replaying as u32).unwrap().0;
+    for at in end - 3..=end + 3 {
+        let late: BTreeMap<u64, u64> = [(at, 5), (at + 40, 2)].into_iter().collect();
+        let (overrun, servo) = run(&late, 0);
+        for (d, s) in &overrun {
+            let r = regular.get(d).unwrap_or_else(|| panic!("overrun at {at}: nothing regular at {d}"));
+            assert!(same_state(s, r), "overrun at {at}, deadline {d}: {s:?} vs {r:?}");
+        }
+        assert_eq!(servo.counters().limit_rejections, 0);
+    }
+}

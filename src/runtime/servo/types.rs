@@ -3,9 +3,9 @@
 use orbitrig_ipc::ServoMode;
 
 use super::validate::Rejection;
+use crate::motion::limits::{LimitViolation, SetpointLimits};
 use crate::motion::otg::OtgError;
 use crate::runtime::config::{MonitorConfig, Reaction};
-use crate::runtime::limits::{LimitViolation, SetpointLimits};
 use crate::runtime::monitors::{Alarm, MonitorCounters};
 use crate::runtime::plan::ServoPlan;
 

@@ -9,7 +9,16 @@
 
 use std::fmt;
 
-use super::config::RtConfig;
+/// Real-time set-up requests (all best effort).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RtConfig {
+    /// SCHED_FIFO priority of the servo thread, 1…99; 0 = do not ask.
+    pub fifo_priority: i32,
+    /// `mlockall(MCL_CURRENT | MCL_FUTURE)`.
+    pub lock_memory: bool,
+    /// CPUs the servo thread may run on; empty = any.
+    pub cpus: Vec<usize>,
+}
 
 /// The outcome of one request.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -66,19 +75,23 @@ fn last_os_error() -> String {
     std::io::Error::last_os_error().to_string()
 }
 
+/// Puts the calling thread under SCHED_FIFO at `priority` (1..99); the OS error if refused.
+pub fn fifo(priority: i32) -> Result<(), std::io::Error> {
+    let param = libc::sched_param { sched_priority: priority };
+    // SAFETY: `pthread_self()` is the calling thread, alive for the call; `param` is a valid,
+    // initialised `sched_param` that outlives the call.
+    let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) };
+    if rc == 0 { Ok(()) } else { Err(std::io::Error::from_raw_os_error(rc)) }
+}
+
 /// Applies `cfg` to the calling thread (priority, affinity) and the process (mlockall).
 pub fn setup_current_thread(cfg: &RtConfig) -> RtReport {
     let fifo = if cfg.fifo_priority <= 0 {
         Grant::NotAsked
     } else {
-        let param = libc::sched_param { sched_priority: cfg.fifo_priority };
-        // SAFETY: `pthread_self()` is the calling thread, alive for the call; `param` is a
-        // valid, initialised `sched_param` that outlives the call.
-        let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) };
-        if rc == 0 {
-            Grant::Granted
-        } else {
-            Grant::Refused(std::io::Error::from_raw_os_error(rc).to_string())
+        match fifo(cfg.fifo_priority) {
+            Ok(()) => Grant::Granted,
+            Err(e) => Grant::Refused(e.to_string()),
         }
     };
     let mlockall = if !cfg.lock_memory {

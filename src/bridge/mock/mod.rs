@@ -19,12 +19,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use orbitrig_ipc::{ABI_VERSION, BridgePorts, ServiceNames, Setpoint, State, state_flags};
 use serde::Serialize;
 
-use super::limits::SetpointLimits;
-use super::rt::{monotonic_ns, sleep_until_ns};
 use crate::model::dynamics::{Dynamics, TorquesAndWrench};
 use crate::model::robot::{JointVector, N_JOINTS, Robot};
 use crate::motion::interpolate::JointSample;
+use crate::motion::limits::SetpointLimits;
+use crate::rt::{monotonic_ns, sleep_until_ns};
 
+pub mod args;
 mod fault;
 
 pub use fault::Fault;
@@ -162,7 +163,7 @@ fn jv(a: &[f64; N_JOINTS]) -> JointVector {
 
 /// Runs the mock until `shutdown` is set, the idle timeout passes or a crash fault fires.
 pub fn run(cfg: &MockConfig, shutdown: &AtomicBool) -> Result<MockReport, MockError> {
-    let rt = super::rt::setup_current_thread(&super::config::RtConfig {
+    let rt = crate::rt::setup_current_thread(&crate::rt::RtConfig {
         fifo_priority: cfg.fifo_priority,
         lock_memory: false,
         cpus: vec![],

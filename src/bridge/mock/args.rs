@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::bridge_mock::{Fault, MockConfig};
+use super::{Fault, MockConfig};
 use crate::config::robot::load_robot;
 
 /// Default setpoint rate when neither `--rate-hz` nor `--config` gives one (Hz).
