@@ -34,14 +34,20 @@ fn replay_once() -> Result<(), Disturbed> {
     assert!(text.contains("limit rejections 0;"), "{text}");
     // Eq. 9 is checked on the simulated sensor for the whole replay: the bridge tared it at
     // rest before the motion (the automatic start waits for a valid reading), and it stayed
-    // valid. Whether the 0.05 N / 0.015 N m bound of Table 1 holds through this path depends
-    // on the daemon's wake jitter on this VM (the simulated robot really moves with it); the
-    // count is reported, not asserted (see issue 12's notes and BENCHMARKS.md).
+    // valid. The daemon's jitter no longer reaches the robot (deadline stamps, the bridge's
+    // jitter buffer), but a reply the bridge or the simulated KRC misses in a host stall
+    // makes the robot stand for a cycle, and the simulator's q̈ lags at the approach's end:
+    // the count of states beyond the 0.05 N / 0.015 N m of Table 1 is reported, not asserted
+    // (BENCHMARKS.md, "KUKA path: Eq. 9").
     // Valid and compared nearly throughout (a reading more than the bridge's 20 ms timeout
     // late on this loaded VM suspends the check for a state or two).
     let suspended = number("gamma_M suspended cycles");
     assert!(suspended * 100 <= number("setpoints"), "F/T valid and compared: {suspended} suspended; {text}");
-    eprintln!("gamma_M excursions on the simulated F/T: {} cycles", number("gamma_M excursions"));
+    eprintln!(
+        "gamma_M excursions on the simulated F/T: {} states (the daemon missed {} deadlines)",
+        number("gamma_M excursions"),
+        number("missed cycles")
+    );
     assert!(text.contains("tracking excursions 0;"), "the simulated robot follows the plan: {text}");
     // Kill the bridge: the simulated KRC stops with its RSI timeout.
     drop(bridge);
