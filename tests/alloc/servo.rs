@@ -67,7 +67,14 @@ fn servo_step_does_not_allocate() {
         let mut drained = [*sent_state; 2];
         drained[0].q_rad[1] = f64::INFINITY;
         let states = if k == 6700 { &drained[..] } else { core::slice::from_ref(sent_state) };
-        if servo.step(Tick::on_time(k * 1_000_000), states, &mut sp) {
+        // Now and then an overrun: the deadlines skipped are caught up (and beyond 20 ms slipped).
+        let skipped = match k % 997 {
+            0 => 3,
+            500 => 40,
+            _ => 0,
+        };
+        let tick = Tick { deadline_ns: k * 1_000_000, now_ns: k * 1_000_000 + 250_000, skipped };
+        if servo.step(tick, states, &mut sp) {
             st.q_rad = sp.q_rad;
             st.qd_rad_s = sp.qd_rad_s;
             st.last_setpoint_sequence = sp.sequence;
@@ -86,6 +93,7 @@ fn servo_step_does_not_allocate() {
     assert_eq!(after - before, 0, "allocations or frees during the servo run");
     assert!(status_sum > 0);
     let c = servo.counters();
+    assert!(c.caught_up_periods > 0 && c.slipped_periods > 0, "overruns were exercised: {c:?}");
     assert_eq!(c.rejected_states, 5);
     assert_eq!(c.bridge_disabled_stops, 1, "the disable came mid-motion");
     assert!(c.ft_suspended_cycles > 0 && c.ft_suspended_cycles <= 100, "{}", c.ft_suspended_cycles);
