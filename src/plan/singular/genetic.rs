@@ -13,7 +13,10 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::breed::Draws;
 use super::decouple::FdModel;
+pub use super::ga_fitness::GaFitness;
+use super::ga_fitness::{LANES, LaneScratch};
 
 /// GA settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -104,155 +107,10 @@ pub fn fitness_direct(model: &FdModel, s: &GaSettings, genome: &[f64], u: &mut [
     (model.energy_j(u) + s.penalty_j * excess, excess)
 }
 
-/// One interval's constants, in the order the fitness pass reads them.
-#[derive(Debug, Clone, Copy)]
-struct IntervalTerms {
-    dt_s: f64,
-    /// 0.5 · Δt, the factor the q4 excursion's trapezoid multiplies first.
-    half_dt_s: f64,
-    qd_comb_mid_rad_s: f64,
-    qdd_comb_rad_s2: f64,
-    a4: f64,
-    b4: f64,
-    c4: f64,
-    a6: f64,
-    b6: f64,
-    c6: f64,
-}
-
-/// The GA's fitness with everything that does not depend on the genome computed once: per
-/// sample the genes it interpolates and their weights, per interval the affine torque
-/// model and the limits. One pass per genome, no allocation, and the same arithmetic in
-/// the same order as [`fitness_direct`] (so the same bits); a limit division is skipped
-/// only where its term is exactly 0 (|x| ≤ limit gives |x|/limit − 1 ≤ 0).
-#[derive(Debug, Clone)]
-pub struct GaFitness {
-    /// Per sample: first gene index, its weight 1 − f, the next one's weight f, Q̇_k, Q_k.
-    samples: Vec<(usize, f64, f64, f64, f64)>,
-    intervals: Vec<IntervalTerms>,
-    sign: f64,
-    qd_max: [f64; 2],
-    qdd_max: [f64; 2],
-    q_range: [[f64; 2]; 2],
-    penalty_j: f64,
-}
-
-impl GaFitness {
-    /// The table for `model` and genomes of `control_points` genes.
-    pub fn new(model: &FdModel, s: &GaSettings) -> Self {
-        let st = &model.stretch;
-        let (t0, t1) = (st.t_s[0], st.t_s[st.len() - 1]);
-        let m = s.control_points.max(2);
-        let samples = (0..st.len())
-            .map(|k| {
-                // As `expand`.
-                let x = (st.t_s[k] - t0) / (t1 - t0) * (m - 1) as f64;
-                let i = (x.floor() as usize).min(m - 2);
-                let f = x - i as f64;
-                (i, 1.0 - f, f, st.qd_comb_rad_s[k], st.q_comb_rad[k])
-            })
-            .collect();
-        let intervals = model
-            .intervals
-            .iter()
-            .map(|iv| IntervalTerms {
-                dt_s: iv.dt_s,
-                half_dt_s: 0.5 * iv.dt_s,
-                qd_comb_mid_rad_s: iv.qd_comb_mid_rad_s,
-                qdd_comb_rad_s2: iv.qdd_comb_rad_s2,
-                a4: iv.a[0],
-                b4: iv.b[0],
-                c4: iv.c[0],
-                a6: iv.a[1],
-                b6: iv.b[1],
-                c6: iv.c[1],
-            })
-            .collect();
-        Self {
-            samples,
-            intervals,
-            sign: st.sign(),
-            qd_max: model.limits.qd_rad_s,
-            qdd_max: model.limits.qdd_rad_s2,
-            q_range: model.limits.q_rad,
-            penalty_j: s.penalty_j,
-        }
-    }
-
-    /// Number of samples (the length of `u`).
-    pub fn n_samples(&self) -> usize {
-        self.samples.len()
-    }
-
-    /// (fitness, excess) of `genome`; `u` (one entry per sample) receives its q̇4 profile.
-    pub fn eval(&self, genome: &[f64], u: &mut [f64]) -> (f64, f64) {
-        /// (|x|/l − 1)⁺, the division only when it can be positive.
-        #[inline(always)]
-        fn over(x: f64, l: f64) -> f64 {
-            let ax = x.abs();
-            if ax <= l { 0.0 } else { (ax / l - 1.0).max(0.0) }
-        }
-        let n = self.samples.len();
-        let u = &mut u[..n];
-        let (qd4, qd6_max) = (self.qd_max[0], self.qd_max[1]);
-        // q̇4 at a sample (as `expand`) and its speed excess (as `speed_excess`).
-        let speed = |&(i, w0, w1, qd, _): &(usize, f64, f64, f64, f64)| {
-            let uk = (genome[i] * w0 + genome[i + 1] * w1) * qd;
-            (uk, over(uk, qd4) + over(qd - uk, qd6_max))
-        };
-        // Per interval: acceleration excess, F_D, and the q4 excursion for the ranges (as
-        // `acceleration_excess`, `interval_energy_j` and `start_interval`). The range
-        // bounds are a max and a min of exactly computed terms, which no order changes;
-        // the q6 bound base − q6_hi is base + (−q6_hi) exactly, so one form serves both
-        // signs; a comparison stands in for `f64::max` (no term is NaN for finite genes,
-        // and a NaN term is skipped by both).
-        let s = self.sign;
-        let [[q4_lo, q4_hi], [q6_lo, q6_hi]] = self.q_range;
-        let (lo_off, hi_off) = if s > 0.0 { (-q6_hi, -q6_lo) } else { (q6_lo, q6_hi) };
-        let (qdd4, qdd6) = (self.qdd_max[0], self.qdd_max[1]);
-        let (mut a_excess, mut energy, mut d) = (0.0, 0.0, 0.0);
-        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-        let mut bound = |q: f64, d: f64| {
-            let base = q - d;
-            let (l1, h1, l2, h2) = (q4_lo - d, q4_hi - d, base + lo_off, base + hi_off);
-            lo = if l1 > lo { l1 } else { lo };
-            lo = if l2 > lo { l2 } else { lo };
-            hi = if h1 < hi { h1 } else { hi };
-            hi = if h2 < hi { h2 } else { hi };
-        };
-        // One pass: sample k and then the interval that ends at it. Every sum still adds
-        // its terms in sample (interval) order, so the bits are those of the two loops of
-        // `fitness_direct`.
-        let (u0, mut v_excess) = speed(&self.samples[0]);
-        u[0] = u0;
-        bound(self.samples[0].4, 0.0);
-        let mut prev = u0;
-        for ((uk, sample), m) in u[1..].iter_mut().zip(&self.samples[1..]).zip(&self.intervals) {
-            let (u1, v) = speed(sample);
-            *uk = u1;
-            v_excess += v;
-            let x = (u1 - prev) / m.dt_s;
-            a_excess += over(x, qdd4) + over(m.qdd_comb_rad_s2 - x, qdd6);
-            let um = 0.5 * (prev + u1);
-            let qd6 = s * (m.qd_comb_mid_rad_s - um);
-            let t4 = m.a4 * x + m.b4 * um + m.c4;
-            let t6 = m.a6 * x + m.b6 * um + m.c6;
-            energy += m.dt_s * ((t4 * um).abs() + (t6 * qd6).abs());
-            d += m.half_dt_s * (prev + u1);
-            bound(sample.4, d);
-            prev = u1;
-        }
-        let mut excess = v_excess + a_excess;
-        if lo > hi {
-            excess += lo - hi;
-        }
-        (energy + self.penalty_j * excess, excess)
-    }
-}
-
 /// Genomes scored per job: small enough that the workers start while the breeding thread
-/// is still breeding the rest of the generation, large enough that the queue is no cost.
-const BLOCK: usize = 20;
+/// is still breeding the rest of the generation, large enough that the queue is no cost,
+/// and a multiple of [`LANES`], so that only a generation's last block has a part pass.
+const BLOCK: usize = 4 * LANES;
 
 /// A block of genomes to score: its index in the generation and the genomes.
 type Job = (usize, Vec<Vec<f64>>);
@@ -277,6 +135,8 @@ struct Scorer<'a> {
     sent: usize,
     /// Genomes bred but not yet sent.
     pending: Vec<Vec<f64>>,
+    /// Buffers of [`GaFitness::eval_many`].
+    scratch: LaneScratch,
 }
 
 impl Scorer<'_> {
@@ -305,7 +165,8 @@ impl Scorer<'_> {
         let mut blocks: Vec<Option<Generation>> = (0..self.sent).map(|_| None).collect();
         let mut done = 0;
         while let Ok((b, genomes)) = self.queue.try_recv() {
-            let f = genomes.iter().map(|g| self.table.eval(g, u).0).collect();
+            let mut f = Vec::with_capacity(genomes.len());
+            self.table.eval_many(&genomes, &mut self.scratch, u, &mut f);
             blocks[b] = Some((genomes, f));
             done += 1;
         }
@@ -332,24 +193,40 @@ pub fn genetic(model: &FdModel, s: &GaSettings) -> GaResult {
     genetic_threaded(model, s, crate::plan::par::default_threads())
 }
 
-/// Runs the GA with its fitness evaluated on `threads` threads. Selection, crossover and
-/// mutation draw from the one seeded RNG on the calling thread in the same order as ever;
-/// only the (pure) fitness evaluations are spread, so the run is the same for any count.
+/// Generations of draws the drawing thread may be ahead of the breeding.
+const DRAWN_AHEAD: usize = 2;
+
+/// Runs the GA with its fitness evaluated on `threads` threads. The population is drawn
+/// from the one seeded RNG first; then, with more than one thread, a thread of its own
+/// draws each generation's selection, crossover and mutation numbers ([`Draws`]) in the
+/// order one breeding loop would, ahead of the breeding, which only applies them; the
+/// (pure) fitness evaluations are spread over the threads. So the run is the same for any
+/// count, and the same as one loop that draws, breeds and scores in turn.
 pub fn genetic_threaded(model: &FdModel, s: &GaSettings, threads: usize) -> GaResult {
     let table = GaFitness::new(model, s);
     let (jobs, queue) = crossbeam_channel::unbounded::<Job>();
     let (scored, results) = crossbeam_channel::unbounded::<Scored>();
+    let (lo, hi) = s.sigma_range;
+    let genes = s.control_points.max(2);
+    let pop_n = s.population.max(2);
+    let children = pop_n - s.elite.min(pop_n);
+    let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
+    let first: Vec<Vec<f64>> =
+        (0..pop_n).map(|_| (0..genes).map(|_| rng.random_range(lo..=hi)).collect()).collect();
     std::thread::scope(|scope| {
         for _ in 1..threads.max(1) {
             let (queue, scored, table) = (queue.clone(), scored.clone(), &table);
             scope.spawn(move || {
                 let mut u = vec![0.0; table.n_samples()];
+                let mut scratch = LaneScratch::default();
                 // Ends when the breeding thread drops the queue's sender.
                 for (b, genomes) in queue {
                     // A panic in the fitness (a bug) goes to the breeding thread, which would
                     // otherwise wait for this block for ever while other workers live on.
                     let f = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        genomes.iter().map(|g| table.eval(g, &mut u).0).collect::<Vec<f64>>()
+                        let mut f = Vec::with_capacity(genomes.len());
+                        table.eval_many(&genomes, &mut scratch, &mut u, &mut f);
+                        f
                     }));
                     if scored.send((b, genomes, f)).is_err() {
                         break;
@@ -358,59 +235,61 @@ pub fn genetic_threaded(model: &FdModel, s: &GaSettings, threads: usize) -> GaRe
             });
         }
         drop(scored);
-        let scorer =
-            Scorer { table: &table, jobs, queue, results, sent: 0, pending: Vec::with_capacity(BLOCK) };
-        run(model, s, scorer)
+        let scorer = Scorer {
+            table: &table,
+            jobs,
+            queue,
+            results,
+            sent: 0,
+            pending: Vec::with_capacity(BLOCK),
+            scratch: LaneScratch::default(),
+        };
+        if threads <= 1 {
+            return run(model, s, scorer, first, || Draws::draw(&mut rng, s, pop_n, genes, children));
+        }
+        let (drawn, draws) = crossbeam_channel::bounded(DRAWN_AHEAD);
+        scope.spawn(move || {
+            for _ in 0..s.generations {
+                // The breeding thread has stopped (a panic) when nobody receives.
+                if drawn.send(Draws::draw(&mut rng, s, pop_n, genes, children)).is_err() {
+                    return;
+                }
+            }
+        });
+        // The drawing thread sends every generation unless it panicked; the scope then
+        // passes its panic on.
+        run(model, s, scorer, first, || {
+            draws.recv().unwrap_or_else(|_| std::panic::panic_any("GA draw thread stopped"))
+        })
     })
 }
 
-fn run(model: &FdModel, s: &GaSettings, mut scorer: Scorer<'_>) -> GaResult {
-    let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
-    let (lo, hi) = s.sigma_range;
-    let m = s.control_points.max(2);
-    let pop_n = s.population.max(2);
+/// The generations: the elite and the children of `next_draws()`'s draws, scored.
+fn run(
+    model: &FdModel,
+    s: &GaSettings,
+    mut scorer: Scorer<'_>,
+    first: Vec<Vec<f64>>,
+    mut next_draws: impl FnMut() -> Draws,
+) -> GaResult {
+    let pop_n = first.len();
     let mut u = vec![0.0; model.n_samples()];
-    for _ in 0..pop_n {
-        scorer.push((0..m).map(|_| rng.random_range(lo..=hi)).collect());
+    for genome in first {
+        scorer.push(genome);
     }
     let (mut pop, mut fit) = scorer.finish(&mut u);
     let mut convergence = Vec::with_capacity(s.generations);
-    let sd = s.mutation_sd * (hi - lo);
+    // Sorted anew each generation from the last one's order (the stable sort keeps ties
+    // in that order, as it always has).
     let mut order: Vec<usize> = (0..pop_n).collect();
     for _ in 0..s.generations {
         order.sort_by(|&a, &b| fit[a].total_cmp(&fit[b]));
-        let elite = s.elite.min(pop_n);
-        for &i in order.iter().take(elite) {
+        for &i in order.iter().take(s.elite.min(pop_n)) {
             scorer.push(pop[i].clone());
         }
-        let mut bred = elite;
-        let pick = |rng: &mut ChaCha8Rng| {
-            (0..s.tournament.max(1))
-                .map(|_| rng.random_range(0..pop_n))
-                .min_by(|&a, &b| fit[a].total_cmp(&fit[b]))
-                .unwrap_or(0)
-        };
-        while bred < pop_n {
-            let (a, b) = (pick(&mut rng), pick(&mut rng));
-            let mut child = pop[a].clone();
-            if rng.random::<f64>() < s.crossover {
-                for (g, (x, y)) in child.iter_mut().zip(pop[a].iter().zip(&pop[b])) {
-                    let (c_lo, c_hi) = (x.min(*y), x.max(*y));
-                    let span = (c_hi - c_lo) * s.blend_alpha;
-                    *g = rng.random_range((c_lo - span)..=(c_hi + span));
-                }
-            }
-            for g in &mut child {
-                if rng.random::<f64>() < s.mutation {
-                    // Box–Muller normal deviate.
-                    let (r1, r2): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random());
-                    *g += sd * (-2.0 * r1.ln()).sqrt() * (std::f64::consts::TAU * r2).cos();
-                }
-                *g = g.clamp(lo, hi);
-            }
-            scorer.push(child);
-            bred += 1;
-        }
+        let draws = next_draws();
+        debug_assert_eq!(draws.children(), pop_n - s.elite.min(pop_n));
+        draws.breed(s, &pop, &fit, |child| scorer.push(child));
         (pop, fit) = scorer.finish(&mut u);
         convergence.push(fit.iter().copied().fold(f64::INFINITY, f64::min));
     }
@@ -423,22 +302,87 @@ fn run(model: &FdModel, s: &GaSettings, mut scorer: Scorer<'_>) -> GaResult {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-    use crate::config::robot::load_robot;
-    use crate::config::scenario::load_scenario;
-    use crate::model::dynamics::Dynamics;
-    use crate::plan::singular::{coupled_layers, coupled_path};
+    use rand::Rng;
 
-    /// Example 2's decoupling model at N_d0 samples.
-    fn example2() -> FdModel {
-        let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/config/scenarios"));
-        let s = load_scenario(&dir.join("example2.toml")).unwrap();
-        let r = load_robot(&s.robot_file).unwrap();
-        let d = Dynamics::new(&r);
-        let n = s.planner.n_dis_start;
-        let times: Vec<f64> = (0..n).map(|k| s.t_p_s * k as f64 / (n - 1) as f64).collect();
-        let layers = coupled_layers(&r, &d, &s.motion, &times).unwrap();
-        FdModel::new(&r, &d, coupled_path(&r, &layers).unwrap(), 0.5).unwrap()
+    use super::*;
+    use crate::plan::singular::ga_fitness::tests::example2;
+
+    /// The GA as one loop that draws while it breeds and scores each genome straight from
+    /// the model (the code before the draws were split off and the fitness precomputed):
+    /// the reference the run must equal.
+    fn reference_run(model: &FdModel, s: &GaSettings) -> GaResult {
+        let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
+        let (lo, hi) = s.sigma_range;
+        let m = s.control_points.max(2);
+        let pop_n = s.population.max(2);
+        let mut u = vec![0.0; model.n_samples()];
+        let mut score = |pop: &[Vec<f64>]| -> Vec<f64> {
+            pop.iter().map(|g| fitness_direct(model, s, g, &mut u).0).collect()
+        };
+        let mut pop: Vec<Vec<f64>> =
+            (0..pop_n).map(|_| (0..m).map(|_| rng.random_range(lo..=hi)).collect()).collect();
+        let mut fit = score(&pop);
+        let mut convergence = Vec::with_capacity(s.generations);
+        let sd = s.mutation_sd * (hi - lo);
+        let mut order: Vec<usize> = (0..pop_n).collect();
+        for _ in 0..s.generations {
+            order.sort_by(|&a, &b| fit[a].total_cmp(&fit[b]));
+            let elite = s.elite.min(pop_n);
+            let mut next: Vec<Vec<f64>> = order.iter().take(elite).map(|&i| pop[i].clone()).collect();
+            let mut bred = elite;
+            let pick = |rng: &mut ChaCha8Rng| {
+                (0..s.tournament.max(1))
+                    .map(|_| rng.random_range(0..pop_n))
+                    .min_by(|&a, &b| fit[a].total_cmp(&fit[b]))
+                    .unwrap_or(0)
+            };
+            while bred < pop_n {
+                let (a, b) = (pick(&mut rng), pick(&mut rng));
+                let mut child = pop[a].clone();
+                if rng.random::<f64>() < s.crossover {
+                    for (g, (x, y)) in child.iter_mut().zip(pop[a].iter().zip(&pop[b])) {
+                        let (c_lo, c_hi) = (x.min(*y), x.max(*y));
+                        let span = (c_hi - c_lo) * s.blend_alpha;
+                        *g = rng.random_range((c_lo - span)..=(c_hi + span));
+                    }
+                }
+                for g in &mut child {
+                    if rng.random::<f64>() < s.mutation {
+                        // Box–Muller normal deviate.
+                        let (r1, r2): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random());
+                        *g += sd * (-2.0 * r1.ln()).sqrt() * (std::f64::consts::TAU * r2).cos();
+                    }
+                    *g = g.clamp(lo, hi);
+                }
+                next.push(child);
+                bred += 1;
+            }
+            fit = score(&next);
+            pop = next;
+            convergence.push(fit.iter().copied().fold(f64::INFINITY, f64::min));
+        }
+        let best = (0..pop_n).min_by(|&a, &b| fit[a].total_cmp(&fit[b])).unwrap_or(0);
+        let genome = pop[best].clone();
+        let mut u = vec![0.0; model.n_samples()];
+        let (_, excess) = fitness_direct(model, s, &genome, &mut u);
+        let energy_j = model.energy_j(&u);
+        GaResult { convergence, genome, u_rad_s: u, energy_j, excess }
+    }
+
+    #[test]
+    fn the_run_is_that_of_one_loop_drawing_breeding_and_scoring_in_turn() {
+        let model = example2();
+        for s in [
+            GaSettings { population: 60, generations: 40, ..GaSettings::default() },
+            // Odd sizes: a part block, a part lane pass, a larger tournament, no elite.
+            GaSettings { population: 37, generations: 25, tournament: 4, elite: 0, ..GaSettings::default() },
+            GaSettings { population: 120, generations: 60, mutation: 0.4, seed: 5, ..GaSettings::default() },
+        ] {
+            let reference = reference_run(&model, &s);
+            for threads in [1, 2, 3] {
+                assert_eq!(genetic_threaded(&model, &s, threads), reference, "{threads} threads, {s:?}");
+            }
+        }
     }
 
     #[test]

@@ -5,9 +5,11 @@
 //! programming ([`global`]), linear decoupling with a λ sweep (Eq. 33; [`linear`]) and a
 //! genetic algorithm ([`genetic`]). Pure computation: the binary times the methods.
 
+mod breed;
 pub mod coupled;
 pub mod decouple;
 pub mod fit;
+pub mod ga_fitness;
 pub mod genetic;
 pub mod global;
 pub mod joined;
