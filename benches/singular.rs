@@ -13,6 +13,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use orbitrig::config::robot::load_robot;
 use orbitrig::config::scenario::load_scenario;
 use orbitrig::model::dynamics::Dynamics;
+use orbitrig::plan::singular::ga_fitness::{LANES, LaneScratch};
 use orbitrig::plan::singular::genetic::{GaFitness, fitness_direct, genetic_threaded};
 use orbitrig::plan::singular::mixed::plan_mixed;
 use orbitrig::plan::singular::{
@@ -56,6 +57,21 @@ fn singular(c: &mut Criterion) {
     });
     let table = GaFitness::new(&model, &st.ga);
     g.bench_function("method3_ga_fitness_precomputed", |b| b.iter(|| table.eval(black_box(&genome), &mut u)));
+    // A block of the GA's size (BLOCK = 4 × LANES genomes, as a generation is scored), one
+    // genome at a time and LANES per pass (same bits, see the unit tests); criterion's
+    // time is per block, so divide by its length for a genome.
+    let block: Vec<Vec<f64>> = (0..4 * LANES)
+        .map(|k| {
+            (0..st.ga.control_points).map(|i| 0.1 + 0.9 * ((k * 7 + i * 3) % 11) as f64 / 11.0).collect()
+        })
+        .collect();
+    g.bench_function("method3_ga_fitness_block_one_at_a_time", |b| {
+        b.iter(|| black_box(&block).iter().map(|x| table.eval(x, &mut u).0).sum::<f64>())
+    });
+    let (mut scratch, mut out) = (LaneScratch::default(), Vec::new());
+    g.bench_function("method3_ga_fitness_block_lanes", |b| {
+        b.iter(|| table.eval_many(black_box(&block), &mut scratch, &mut u, &mut out))
+    });
     g.sample_size(10);
     g.bench_function("method3_ga_300x800", |b| b.iter(|| genetic(black_box(&model), &st.ga)));
     g.bench_function("method3_ga_300x800_one_thread", |b| {

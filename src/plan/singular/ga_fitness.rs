@@ -33,10 +33,11 @@ fn any_over<const L: usize>(a: &[f64; L], la: f64, b: &[f64; L], lb: f64) -> boo
 }
 
 /// Genomes [`GaFitness::eval_lanes`] scores in one pass in the GA: eight f64 lanes, four
-/// SSE2 registers per operation on the baseline x86-64 target. Eight took 30 % fewer
-/// instructions per genome than four and 40 % fewer than two (callgrind of Example 2): the
-/// table's constants are broadcast once for more genomes, and the interval's division
-/// and the limit tests are shared by more lanes.
+/// SSE2 registers per operation on the baseline x86-64 target. Measured on this kernel
+/// (`benches/singular.rs`, `method3_ga_fitness_block_*`, work buffer still cleared per
+/// pass): 0.76 µs per genome with eight lanes, 0.74 µs with four, against 1.9 µs one
+/// genome at a time (0.68 µs with eight once the buffer was reused); eight also took
+/// fewer instructions than four or two in an earlier one-sweep form (callgrind).
 pub const LANES: usize = 8;
 
 /// What [`GaFitness::eval_many`] reuses from call to call: the genes of [`LANES`] genomes
@@ -208,8 +209,13 @@ impl GaFitness {
         let (qd4, qd6_max) = (self.qd_max[0], self.qd_max[1]);
         let (qdd4, qdd6) = (self.qdd_max[0], self.qdd_max[1]);
         let s = self.sign;
-        work.clear();
-        work.resize(2 * n, [0.0; L]);
+        // Every entry is written below before it is read (q̇4 at each sample in sweep 1,
+        // the excursion at each in sweep 2), so a buffer of the right length is reused as
+        // it is, without clearing it for every pass.
+        if work.len() != 2 * n {
+            work.clear();
+            work.resize(2 * n, [0.0; L]);
+        }
         let (u, d) = work.split_at_mut(n);
         // Sweep 1: q̇4 at the samples (as `expand`) and its speed excess.
         let mut v_excess = [0.0; L];
