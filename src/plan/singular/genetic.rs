@@ -7,8 +7,10 @@
 //!
 //! The fitness is the hot part (population × generations evaluations of the same cost
 //! structure the DP uses): [`GaFitness`] precomputes everything but the genome and
-//! scores a genome in one pass, and the population is scored on every core, while it is
-//! being bred, with the RNG kept on one thread, so the run is the same on any machine.
+//! scores eight genomes per pass ([`super::ga_fitness`]), and the population is scored on
+//! every core while it is being bred. The seeded RNG stays on one thread, which draws each
+//! generation's numbers ahead of the breeding (`breed.rs`): the run is the same on
+//! any machine and for any thread count, bit for bit.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -198,7 +200,7 @@ const DRAWN_AHEAD: usize = 2;
 
 /// Runs the GA with its fitness evaluated on `threads` threads. The population is drawn
 /// from the one seeded RNG first; then, with more than one thread, a thread of its own
-/// draws each generation's selection, crossover and mutation numbers ([`Draws`]) in the
+/// draws each generation's selection, crossover and mutation numbers (`breed::Draws`) in the
 /// order one breeding loop would, ahead of the breeding, which only applies them; the
 /// (pure) fitness evaluations are spread over the threads. So the run is the same for any
 /// count, and the same as one loop that draws, breeds and scores in turn.
