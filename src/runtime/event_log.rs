@@ -93,7 +93,7 @@ pub(super) fn log_event(e: LogEvent, throttle: &mut LogThrottle) {
             let kind = match alarm {
                 Alarm::FtExcursion { .. } => Repeated::FtAlarm,
                 Alarm::Tracking { .. } => Repeated::TrackingAlarm,
-                Alarm::Stale { .. } => Repeated::StaleAlarm,
+                Alarm::Stale { .. } | Alarm::NotFollowing { .. } => Repeated::StaleAlarm,
             };
             if let Some(suppressed) = throttle.admit(kind, monotonic_ns()) {
                 tracing::warn!(?reaction, suppressed, "monitor: {alarm:?}")

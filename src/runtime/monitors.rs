@@ -27,6 +27,13 @@ pub enum Alarm {
         /// Cycles since the last new state.
         cycles: u32,
     },
+    /// States keep coming, but the setpoint they name as applied is far behind the newest
+    /// sent while the servo moves: the robot does not take the setpoints (it stands while
+    /// the plan runs on).
+    NotFollowing {
+        /// How far the named setpoint is behind the newest sent (ms).
+        behind_ms: f64,
+    },
 }
 
 /// Counters of every monitor.
@@ -38,6 +45,8 @@ pub struct MonitorCounters {
     pub tracking_excursions: u64,
     /// Transitions into "stale".
     pub stale_events: u64,
+    /// Transitions into "not following" (see [`Alarm::NotFollowing`]).
+    pub not_following_events: u64,
 }
 
 /// The monitors' state.

@@ -56,6 +56,11 @@ pub use types::{
 use validate::{Rejection, StateCheck};
 
 const EVENTS: usize = 32;
+/// While moving, a state naming a setpoint sent longer than this before the newest one
+/// raises [`Alarm::NotFollowing`] (s). A bridge's designed lag is far shorter (the mock
+/// a few cycles; the KUKA bridge its playback delay, at most 20 ms of catch-up and the
+/// KRC's following delay: under 50 ms).
+pub const MAX_FOLLOW_LAG_S: f64 = 0.25;
 /// Setpoints remembered for the states that acknowledge them (512 cycles: half a second
 /// at 1 kHz, far beyond any bridge's lag).
 const HISTORY: usize = 512;
@@ -121,6 +126,10 @@ pub struct Servo {
     round_trip: Histogram<u64>,
     /// [`MAX_CATCH_UP_S`] in periods.
     max_catch_up_periods: u64,
+    /// [`MAX_FOLLOW_LAG_S`] in sent setpoints (less than the history).
+    max_follow_lag_setpoints: u64,
+    /// In a run of states that do not follow (one alarm per run).
+    not_following: bool,
 }
 
 impl Servo {
@@ -164,6 +173,8 @@ impl Servo {
             acked_sequence: 0,
             round_trip: bridge::round_trip_histogram(),
             max_catch_up_periods: (MAX_CATCH_UP_S / s.period_s).floor() as u64,
+            max_follow_lag_setpoints: ((MAX_FOLLOW_LAG_S / s.period_s).ceil() as u64).min(HISTORY as u64 - 1),
+            not_following: false,
         })
     }
 

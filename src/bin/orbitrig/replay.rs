@@ -202,8 +202,11 @@ pub fn replay(
     }
     writeln!(
         out,
-        "  monitors: gamma_M (Eq. 9) excursions {}, tracking excursions {}, stale events {}",
-        c.monitors.ft_excursions, c.monitors.tracking_excursions, c.monitors.stale_events
+        "  monitors: gamma_M (Eq. 9) excursions {}, tracking excursions {}, stale events {}, not-following events {}",
+        c.monitors.ft_excursions,
+        c.monitors.tracking_excursions,
+        c.monitors.stale_events,
+        c.monitors.not_following_events
     )?;
     writeln!(out, "  RT set-up: {}", report.rt)?;
     if report.final_mode == ServoMode::Fault {

@@ -162,12 +162,13 @@ pub fn write_report(r: &DaemonReport, out: &mut dyn Write) -> std::io::Result<()
     writeln!(
         out,
         "setpoints {}; limit rejections {}; gamma_M excursions {}; tracking excursions {}; stale events {}; \
-         rejected bridge states {}",
+         not-following events {}; rejected bridge states {}",
         c.setpoints,
         c.limit_rejections,
         c.monitors.ft_excursions,
         c.monitors.tracking_excursions,
         c.monitors.stale_events,
+        c.monitors.not_following_events,
         c.rejected_states
     )?;
     writeln!(

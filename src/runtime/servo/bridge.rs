@@ -12,6 +12,7 @@ use orbitrig_ipc::{ServoMode, State, bridge_link, state_flags};
 use super::validate::{Rejection, SequenceVerdict, check_sequence};
 use super::{Applied, HISTORY, Servo, ServoEvent};
 use crate::model::robot::N_JOINTS;
+use crate::runtime::monitors::Alarm;
 
 /// Round trips above this are recorded as this (ns): 60 s, far beyond any stale timeout.
 pub const ROUND_TRIP_MAX_NS: u64 = 60_000_000_000;
@@ -129,6 +130,9 @@ impl Servo {
         if disabled(st.status_flags) || st.last_setpoint_sequence < self.monitor_from_sequence {
             return;
         }
+        if self.not_following_check(st.last_setpoint_sequence) {
+            return;
+        }
         let applied = self.history[(st.last_setpoint_sequence as usize) % HISTORY];
         if st.last_setpoint_sequence == 0 || applied.sequence != st.last_setpoint_sequence {
             return;
@@ -170,6 +174,36 @@ impl Servo {
             }
             self.react(r, a);
         }
+    }
+
+    /// Whether a state naming `acked` as applied shows a robot that does not follow: moving,
+    /// and `acked` more than [`MAX_FOLLOW_LAG_S`](super::MAX_FOLLOW_LAG_S) of setpoints behind
+    /// the newest sent (a bridge stuck on an old setpoint, a robot standing while its bridge
+    /// reports on). Raises [`Alarm::NotFollowing`] once per run, with the stale reaction: the
+    /// robot does not take setpoints, as with a silent bridge.
+    fn not_following_check(&mut self, acked: u64) -> bool {
+        let behind = self.sequence.saturating_sub(acked);
+        let moving = matches!(
+            self.mode,
+            ServoMode::Approaching | ServoMode::Replaying | ServoMode::Pausing | ServoMode::Stopping
+        );
+        if !moving || behind <= self.max_follow_lag_setpoints {
+            self.not_following = false;
+            return false;
+        }
+        if !self.not_following {
+            self.not_following = true;
+            self.monitors.counters.not_following_events += 1;
+            let newest = self.history[(self.sequence as usize) % HISTORY].sent_ns;
+            let named = self.history[(acked as usize) % HISTORY];
+            let behind_ms = if named.sequence == acked {
+                newest.saturating_sub(named.sent_ns) as f64 * 1e-6
+            } else {
+                behind as f64 * self.s.period_s * 1e3
+            };
+            self.react(self.s.monitors.stale_reaction, Alarm::NotFollowing { behind_ms });
+        }
+        true
     }
 
     /// The setpoint a measured `q` is judged against (its position by the tracking monitor,

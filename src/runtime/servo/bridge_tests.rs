@@ -8,6 +8,7 @@ use orbitrig_ipc::{ServoMode, Setpoint, State, bridge_link};
 
 use super::{CommandError, Servo, ServoCommand, ServoEvent, Tick};
 use crate::runtime::config::Reaction;
+use crate::runtime::monitors::Alarm;
 use crate::runtime::servo_tests::{
     DT, LAG, Robot1, Run, check_stream, drive, drive_with, monitors, q0, robot, settings, sine_plan,
 };
@@ -340,4 +341,50 @@ fn a_robot_between_two_setpoints_is_judged_at_the_plan_time_between() {
     }
     // Exactly at a setpoint: its own plan time.
     assert_eq!(servo.judged_setpoint(&b.q_rad, b.sequence).unwrap().1, tb);
+}
+
+/// A bridge that keeps reporting, fresh and enabled, but names the same old setpoint (the
+/// robot stands while the plan would run on): once the named setpoint is more than
+/// `MAX_FOLLOW_LAG_S` behind, the stale reaction (here a stop) comes, once, and the plan
+/// time stops advancing with the stop; a bridge whose lag stays below the bound never trips.
+#[test]
+fn a_robot_that_stands_while_its_bridge_reports_on_is_stopped() {
+    let bound = (super::MAX_FOLLOW_LAG_S / DT).ceil() as usize;
+    for (stuck, trips) in [(true, true), (false, false)] {
+        let (mut servo, mut bot, mut run) = started(1500);
+        assert_eq!(servo.mode(), ServoMode::Replaying);
+        let frozen = bot.state.last_setpoint_sequence;
+        let mut sequence = bot.state.sequence;
+        drive_with(&mut servo, &mut bot, bound + 50, &mut run, |_, mut st| {
+            sequence += 1;
+            st.sequence = sequence;
+            // No F/T reading (its monitor would notice a standing robot first).
+            st.status_flags = ENABLED;
+            if stuck {
+                st.last_setpoint_sequence = frozen;
+            }
+            Some(st)
+        });
+        let c = servo.counters();
+        assert_eq!(
+            c.monitors.not_following_events,
+            u64::from(trips),
+            "stuck {stuck}: {c:?} {:?} frozen {frozen}",
+            servo.mode()
+        );
+        assert_eq!(c.monitors.stale_events, 0, "states kept coming");
+        if trips {
+            assert!(matches!(servo.mode(), ServoMode::Stopping | ServoMode::Holding), "{:?}", servo.mode());
+            let alarm = run.events.iter().find_map(|e| match e {
+                ServoEvent::Alarm { alarm: Alarm::NotFollowing { behind_ms }, reaction: Reaction::Stop } => {
+                    Some(*behind_ms)
+                }
+                _ => None,
+            });
+            let behind_ms = alarm.expect("a not-following alarm with the stale reaction");
+            assert!(behind_ms > 1e3 * super::MAX_FOLLOW_LAG_S, "{behind_ms} ms");
+        } else {
+            assert_eq!(servo.mode(), ServoMode::Replaying);
+        }
+    }
 }
