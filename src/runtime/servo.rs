@@ -130,6 +130,13 @@ pub struct Servo {
     max_follow_lag_setpoints: u64,
     /// In a run of states that do not follow (one alarm per run).
     not_following: bool,
+    /// The last setpoint sent before the current motion began.
+    motion_start_sequence: u64,
+}
+
+/// The servo commands motion (the robot should follow the setpoints as they change).
+fn moving(mode: ServoMode) -> bool {
+    matches!(mode, ServoMode::Approaching | ServoMode::Replaying | ServoMode::Pausing | ServoMode::Stopping)
 }
 
 impl Servo {
@@ -175,6 +182,7 @@ impl Servo {
             max_catch_up_periods: (MAX_CATCH_UP_S / s.period_s).floor() as u64,
             max_follow_lag_setpoints: ((MAX_FOLLOW_LAG_S / s.period_s).ceil() as u64).min(HISTORY as u64 - 1),
             not_following: false,
+            motion_start_sequence: 0,
         })
     }
 
@@ -264,6 +272,11 @@ impl Servo {
 
     fn set_mode(&mut self, to: ServoMode) {
         if to != self.mode {
+            if !moving(self.mode) && moving(to) {
+                // The not-following monitor counts from here: a bridge (perhaps a new one)
+                // cannot have named a setpoint of this motion yet.
+                self.motion_start_sequence = self.sequence;
+            }
             self.event(ServoEvent::Mode { from: self.mode, to });
             self.mode = to;
         }

@@ -125,12 +125,15 @@ impl Servo {
             self.event(ServoEvent::Resynced);
             return;
         }
-        // A disabled robot, or one answering a setpoint from before it was disabled, did not
-        // follow: neither its position nor its wrench says anything about the plan.
-        if disabled(st.status_flags) || st.last_setpoint_sequence < self.monitor_from_sequence {
+        if disabled(st.status_flags) {
             return;
         }
         if self.not_following_check(st.last_setpoint_sequence) {
+            return;
+        }
+        // A robot answering a setpoint from before it was last disabled did not follow:
+        // neither its position nor its wrench says anything about the plan.
+        if st.last_setpoint_sequence < self.monitor_from_sequence {
             return;
         }
         let applied = self.history[(st.last_setpoint_sequence as usize) % HISTORY];
@@ -178,16 +181,13 @@ impl Servo {
 
     /// Whether a state naming `acked` as applied shows a robot that does not follow: moving,
     /// and `acked` more than [`MAX_FOLLOW_LAG_S`](super::MAX_FOLLOW_LAG_S) of setpoints behind
-    /// the newest sent (a bridge stuck on an old setpoint, a robot standing while its bridge
-    /// reports on). Raises [`Alarm::NotFollowing`] once per run, with the stale reaction: the
+    /// the newest sent, counted from the start of the motion at the earliest (a bridge stuck
+    /// on an old setpoint, a robot standing while its bridge reports on; a bridge that has
+    /// not yet named any setpoint of a motion just begun is not behind). Raises [`Alarm::NotFollowing`] once per run, with the stale reaction: the
     /// robot does not take setpoints, as with a silent bridge.
     fn not_following_check(&mut self, acked: u64) -> bool {
-        let behind = self.sequence.saturating_sub(acked);
-        let moving = matches!(
-            self.mode,
-            ServoMode::Approaching | ServoMode::Replaying | ServoMode::Pausing | ServoMode::Stopping
-        );
-        if !moving || behind <= self.max_follow_lag_setpoints {
+        let behind = self.sequence.saturating_sub(acked.max(self.motion_start_sequence));
+        if !super::moving(self.mode) || behind <= self.max_follow_lag_setpoints {
             self.not_following = false;
             return false;
         }
