@@ -388,3 +388,27 @@ fn a_robot_that_stands_while_its_bridge_reports_on_is_stopped() {
         }
     }
 }
+
+/// The not-following monitor counts from the start of a motion: after a long hold, a
+/// bridge that names no setpoint yet (a restarted one, `last_setpoint_sequence` 0) in the
+/// first cycles of the approach is not behind, and the motion goes on.
+#[test]
+fn a_bridge_that_has_not_named_a_setpoint_of_a_new_motion_yet_is_not_behind() {
+    let (mut servo, mut bot, mut run) = loaded();
+    let bound = (super::MAX_FOLLOW_LAG_S / DT).ceil() as usize;
+    // Holding long enough that the whole hold is far beyond the bound.
+    standing(&mut servo, &mut bot, 3 * bound, &mut run);
+    servo.command(ServoCommand::Start).unwrap();
+    let mut sequence = bot.state.sequence;
+    drive_with(&mut servo, &mut bot, 600, &mut run, |k, mut st| {
+        sequence += 1;
+        st.sequence = sequence;
+        st.status_flags = ENABLED;
+        if k < 20 {
+            st.last_setpoint_sequence = 0;
+        }
+        Some(st)
+    });
+    assert_eq!(servo.counters().monitors.not_following_events, 0);
+    assert!(matches!(servo.mode(), ServoMode::Approaching | ServoMode::Replaying), "{:?}", servo.mode());
+}
