@@ -16,8 +16,8 @@ use orbitrig::plan::Planner;
 use orbitrig::plan::trajectory::JointSplines;
 use orbitrig_ipc::{ServoMode, Setpoint};
 use runtime_support::{
-    DT, bridge, bridge_report, check_stream, config_with, daemon, daemon_bare, orbitrig, prefix, robot, root,
-    wait_status,
+    DT, bridge, bridge_report, check_stream, config_with, daemon, daemon_bare, orbitrig, plan_periods,
+    prefix, robot, root, wait_status,
 };
 
 const HANG: Duration = Duration::from_secs(120);
@@ -90,15 +90,12 @@ fn replay_matches_the_plan_and_sigterm_stops_inside_limits() {
     let h = tr.t_s[1] - tr.t_s[0];
     let bound = h.powi(3) * best.max_jerk_rad_s3 + 1e-9;
     let mut worst: f64 = 0.0;
-    // Each setpoint is the plan at its deadline: one period further per deadline, skipped
-    // ones included up to the daemon's catch-up bound (beyond it the plan time slips).
-    let catch_up = (orbitrig::runtime::servo::MAX_CATCH_UP_S / DT).floor() as u64;
+    // Each setpoint is the plan at its deadline (the daemon runs in real time here).
     let mut periods = 0u64;
     for (k, s) in replay.iter().enumerate() {
         assert_eq!(s.sequence, replay[0].sequence + k as u64);
         if k > 0 {
-            let gap = ((s.time_ns - replay[k - 1].time_ns) as f64 * 1e-9 / DT).round() as u64;
-            periods += gap.clamp(1, 1 + catch_up);
+            periods += plan_periods(replay[k - 1], s, (DT * 1e9) as u64, DT);
         }
         let want = splines.state(t + periods as f64 * DT)[0];
         for i in 0..N_JOINTS {

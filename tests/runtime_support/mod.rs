@@ -237,13 +237,10 @@ pub fn check_stream_dt(robot: &orbitrig::model::robot::Robot, sent: &[orbitrig_i
     // the motion having advanced over the skipped ones up to its catch-up bound.
     let wall_period =
         sent.windows(2).map(|w| w[1].time_ns.saturating_sub(w[0].time_ns)).filter(|&g| g > 0).min();
-    let catch_up = (orbitrig::runtime::servo::MAX_CATCH_UP_S / dt).floor();
     for w in sent.windows(2) {
         assert_eq!(w[1].sequence, w[0].sequence + 1, "gap after {}", w[0].sequence);
-        let periods = wall_period.map_or(1.0, |p| {
-            ((w[1].time_ns - w[0].time_ns) as f64 / p as f64).round().clamp(1.0, 1.0 + catch_up)
-        });
-        let h = periods * dt;
+        let periods = wall_period.map_or(1, |p| plan_periods(&w[0], &w[1], p, dt));
+        let h = periods as f64 * dt;
         for i in 0..6 {
             let v_fd = (w[1].q_rad[i] - w[0].q_rad[i]) / h;
             let v_mean = 0.5 * (w[1].qd_rad_s[i] + w[0].qd_rad_s[i]);
@@ -260,6 +257,20 @@ pub fn check_stream_dt(robot: &orbitrig::model::robot::Robot, sent: &[orbitrig_i
             assert!(jerk.abs() <= l.qddd_max_rad_s3[i] * 1.01, "jerk {jerk} at {}", w[1].sequence);
         }
     }
+}
+
+/// Servo periods the plan advanced from setpoint `a` to `b`, `wall_period_ns` of wall time
+/// apart per period: one per deadline, skipped ones included up to the daemon's catch-up
+/// bound (beyond it the plan time slipped).
+pub fn plan_periods(
+    a: &orbitrig_ipc::Setpoint,
+    b: &orbitrig_ipc::Setpoint,
+    wall_period_ns: u64,
+    dt: f64,
+) -> u64 {
+    let catch_up = (orbitrig::runtime::servo::MAX_CATCH_UP_S / dt).floor() as u64;
+    let gap = (b.time_ns.saturating_sub(a.time_ns) as f64 / wall_period_ns as f64).round() as u64;
+    gap.clamp(1, 1 + catch_up)
 }
 
 /// The mock bridge's JSON report (its last stdout line).
