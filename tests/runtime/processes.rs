@@ -75,7 +75,12 @@ fn replay_matches_the_plan_and_sigterm_stops_inside_limits() {
     )
     .unwrap();
     let replay: Vec<&Setpoint> = sent.iter().filter(|s| s.mode == ServoMode::Replaying as u32).collect();
-    assert!(replay.len() > 3000, "{} replay setpoints", replay.len());
+    // The daemon was stopped after 3 s of plan time. Over an overrun it sends one
+    // setpoint for the deadlines it skipped, so on a stalled host fewer than 3000
+    // setpoints cover those 3 s: count the plan periods they cover.
+    let periods_of = |k: usize| plan_periods(replay[k - 1], replay[k], (DT * 1e9) as u64, DT);
+    let covered: u64 = 1 + (1..replay.len()).map(periods_of).sum::<u64>();
+    assert!(covered as f64 * DT > 3.0, "{} replay setpoints cover {covered} periods", replay.len());
     // The first replay time lies within one period after the plan's start; find it by
     // Newton on the fastest joint.
     let t0 = tr.t_s[0];
@@ -95,7 +100,7 @@ fn replay_matches_the_plan_and_sigterm_stops_inside_limits() {
     for (k, s) in replay.iter().enumerate() {
         assert_eq!(s.sequence, replay[0].sequence + k as u64);
         if k > 0 {
-            periods += plan_periods(replay[k - 1], s, (DT * 1e9) as u64, DT);
+            periods += periods_of(k);
         }
         let want = splines.state(t + periods as f64 * DT)[0];
         for i in 0..N_JOINTS {
