@@ -133,20 +133,49 @@ fn motion_feed_reports_the_measured_axes() {
         samples.push(buf[..n].to_vec());
     }
     assert_eq!(samples.len(), 30);
+    let field = |b: &[u8], f: usize, i: usize| {
+        f64::from_le_bytes(b[24 + 48 * f + 8 * i..32 + 48 * f + 8 * i].try_into().unwrap())
+    };
     for (k, b) in samples.iter().enumerate() {
-        assert_eq!(b.len(), 72);
+        assert_eq!(b.len(), 168);
         assert_eq!(&b[0..4], b"ORMF");
-        assert_eq!(u16::from_le_bytes([b[4], b[5]]), 1);
+        assert_eq!(u16::from_le_bytes([b[4], b[5]]), 2);
         assert_eq!(u16::from_le_bytes([b[6], b[7]]) & 1, 1, "RSI active");
         let ipoc = u64::from_le_bytes(b[8..16].try_into().unwrap());
         assert_eq!(ipoc, docs[k].ipoc);
         let t = f64::from_le_bytes(b[16..24].try_into().unwrap());
         assert!((t - k as f64 * 0.020).abs() < 1e-12);
         for i in 0..6 {
-            let a = f64::from_le_bytes(b[24 + 8 * i..32 + 8 * i].try_into().unwrap());
-            assert!((a - docs[k].aipos[i]).abs() < 1e-4, "sample {k} A{}", i + 1);
+            assert!((field(b, 0, i) - docs[k].aipos[i]).abs() < 1e-4, "sample {k} A{}", i + 1);
+        }
+        // Velocity and acceleration at that instant: with the default one cycle of lag the
+        // drives already know the next AIPos, so they are central differences of AIPos
+        // (to the XML's 4 decimals: 1e-4 deg / 40 ms and 4e-4 deg / (20 ms)²).
+        if (1..docs.len() - 1).contains(&k) {
+            let h = 0.020;
+            for i in 0..6 {
+                let (prev, now, next) = (docs[k - 1].aipos[i], docs[k].aipos[i], docs[k + 1].aipos[i]);
+                let v = (next - prev) / (2.0 * h);
+                let a = (next - 2.0 * now + prev) / (h * h);
+                assert!(
+                    (field(b, 1, i) - v).abs() < 5e-3,
+                    "sample {k} A{} velocity {} vs {v}",
+                    i + 1,
+                    field(b, 1, i)
+                );
+                assert!(
+                    (field(b, 2, i) - a).abs() < 1.0,
+                    "sample {k} A{} acceleration {} vs {a}",
+                    i + 1,
+                    field(b, 2, i)
+                );
+            }
         }
     }
+    // A1 ran at the 10 deg/s limit toward AK = 1 deg and stopped there: the feed saw both.
+    let v1: Vec<f64> = samples.iter().map(|b| field(b, 1, 0)).collect();
+    assert!(v1.iter().any(|v| (v - 10.0).abs() < 5e-3), "{v1:?}");
+    assert!(v1.last().is_some_and(|v| v.abs() < 1e-9), "{v1:?}");
 }
 
 /// Bad arguments: a clear error naming the option and the value, no summary.

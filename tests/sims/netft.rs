@@ -112,7 +112,7 @@ fn wrench_follows_the_fed_motion() {
         let t = k as f64 * h;
         let mut a = HOME;
         a[0] = rate * t;
-        n.motion(100_000 + 4 * k, t, a);
+        n.motion(100_000 + 4 * k, t, a, [rate, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0; 6]);
         std::thread::sleep(Duration::from_millis(4));
         while let Some(r) = n.recv_now() {
             last = Some(r);

@@ -43,10 +43,10 @@ proptest! {
     }
 
     #[test]
-    fn motion_feed_reader_never_panics(bytes in proptest::collection::vec(any::<u8>(), 0..100)) {
+    fn motion_feed_reader_never_panics(bytes in proptest::collection::vec(any::<u8>(), 0..200)) {
         if let Some(s) = MotionSample::decode(&bytes) {
             prop_assert_eq!(bytes.len(), MOTION_FEED_LEN);
-            prop_assert!(s.axes_deg.iter().all(|a| a.is_finite()));
+            prop_assert!(s.axes_deg.iter().chain(&s.velocity_deg_s).chain(&s.acceleration_deg_s2).all(|a| a.is_finite()));
         }
     }
 }

@@ -217,14 +217,21 @@ impl Netft {
     }
 
     /// Sends one motion-feed sample (the documented 72-byte little-endian layout).
-    pub fn motion(&self, ipoc: u64, t_s: f64, axes_deg: [f64; 6]) {
-        let mut b = Vec::with_capacity(72);
+    pub fn motion(
+        &self,
+        ipoc: u64,
+        t_s: f64,
+        axes_deg: [f64; 6],
+        velocity_deg_s: [f64; 6],
+        acceleration_deg_s2: [f64; 6],
+    ) {
+        let mut b = Vec::with_capacity(168);
         b.extend_from_slice(b"ORMF");
-        b.extend_from_slice(&1u16.to_le_bytes());
+        b.extend_from_slice(&2u16.to_le_bytes());
         b.extend_from_slice(&1u16.to_le_bytes());
         b.extend_from_slice(&ipoc.to_le_bytes());
         b.extend_from_slice(&t_s.to_le_bytes());
-        for a in axes_deg {
+        for a in axes_deg.iter().chain(&velocity_deg_s).chain(&acceleration_deg_s2) {
             b.extend_from_slice(&a.to_le_bytes());
         }
         self.client.send_to(&b, self.motion.unwrap()).unwrap();

@@ -8,7 +8,7 @@ use crate::support::{Sensor, finish, sim_krc, sim_netft};
 /// The test answers the KRC with AK.A1 ramping at 60 deg/s from HOME; the simulated
 /// sensor then reads the SITS's weight plus the centripetal force m ω² R along the
 /// flange normal (R = 1340 + 250 mm from the A1 axis), the motion having travelled
-/// KRC → drives → motion feed → differentiator → dynamics model.
+/// KRC → drives → motion feed (position, velocity, acceleration) → dynamics model.
 #[test]
 fn the_sensor_feels_the_motion_the_krc_reports() {
     // A 20 ms cycle on both sides.
@@ -22,7 +22,7 @@ fn the_sensor_feels_the_motion_the_krc_reports() {
     // Per cycle: the KRC's Delay and the newest record after the reply. AK follows the
     // IPOC (ms), so a reply that misses its cycle on a loaded machine only makes the
     // drives catch up; the record compared is one after 20 cycles without a late packet
-    // (more than the differentiator's 15-sample window).
+    // (the ramp's start, a step in velocity, long past).
     let mut cycles: Vec<(u64, Option<crate::support::Record>)> = Vec::new();
     let mut wait = Duration::from_secs(20);
     let mut ipoc0 = None;

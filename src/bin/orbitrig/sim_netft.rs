@@ -33,12 +33,6 @@ pub struct SimNetftArgs {
     /// IPO cycle of the motion feed (ms).
     #[arg(long, default_value_t = 4.0)]
     pub motion_cycle_ms: f64,
-    /// Differentiator window (samples).
-    #[arg(long, default_value_t = 15)]
-    pub diff_window: usize,
-    /// Differentiator polynomial degree (2 or 3).
-    #[arg(long, default_value_t = 3)]
-    pub diff_order: usize,
     /// RDT output rate (Hz).
     #[arg(long, default_value_t = 1000.0)]
     pub rate_hz: f64,
@@ -162,8 +156,6 @@ pub fn config(a: &SimNetftArgs) -> anyhow::Result<NetftConfig> {
         motion_listen: a.motion_listen,
         static_axes_deg: finite::<6>("--static-deg", &a.static_deg)?,
         motion_cycle_s: positive("--motion-cycle-ms", a.motion_cycle_ms)? * 1e-3,
-        diff_window: a.diff_window,
-        diff_order: a.diff_order,
         rate_hz,
         internal_rate_hz: positive("--internal-rate-hz", a.internal_rate_hz)?,
         counts_per_force: positive("--counts-per-force", a.counts_per_force)?,

@@ -415,7 +415,7 @@ pub fn parse_rob(bytes: &[u8], rob_type: &str) -> Result<RobFrame, RobError> {
 }
 
 /// Size of the reply buffer: the longest reply (32-character Type, six corrections of
-/// ±720 deg with 6 decimals, a 20-digit IPOC) is about 170 bytes.
+/// ±720 deg with 9 decimals, a 20-digit IPOC) is about 210 bytes.
 pub const SEN_CAPACITY: usize = 256;
 
 /// A reply could not be formatted (a non-finite correction: never sent).
@@ -441,8 +441,11 @@ impl core::fmt::Write for Buf<'_> {
 }
 
 /// Writes `<Sen Type="sen_type"><AK A1=".." .. A6=".."/><IPOC>ipoc</IPOC></Sen>` into `out`
-/// and returns its length. Corrections are in degrees with 6 decimals (1e-6 deg, far below
-/// any encoder's resolution). The IPOC is the received text, verbatim.
+/// and returns its length. Corrections are in degrees with 9 decimals: RSI reads them as
+/// DOUBLE, and at 6 decimals the 1e-6 deg rounding steps, which the drives turn into
+/// acceleration (twice differenced at 250 Hz and seen through the 1.6 m arm of A1, about
+/// 0.03 N at the SITS — half of γ_M), would be noise of our making. The IPOC is the
+/// received text, verbatim.
 pub fn format_sen(
     out: &mut [u8; SEN_CAPACITY],
     sen_type: &str,
@@ -462,7 +465,7 @@ pub fn format_sen(
         for (i, a) in ak_deg.iter().enumerate() {
             // -0.000000 would read oddly; it is the same correction.
             let a = if *a == 0.0 { 0.0 } else { *a };
-            write!(w, " A{}=\"{a:.6}\"", i + 1)?;
+            write!(w, " A{}=\"{a:.9}\"", i + 1)?;
         }
         write!(w, "/><IPOC>{ipoc}</IPOC></Sen>")
     })();
@@ -544,14 +547,15 @@ mod tests {
             .unwrap();
         assert_eq!(
             core::str::from_utf8(&buf[..n]).unwrap(),
-            "<Sen Type=\"ImFree\"><AK A1=\"0.000000\" A2=\"0.000000\" A3=\"1.500000\" A4=\"-2.250000\" \
-             A5=\"0.000000\" A6=\"123.456789\"/><IPOC>0004224880</IPOC></Sen>"
+            "<Sen Type=\"ImFree\"><AK A1=\"0.000000000\" A2=\"0.000000000\" A3=\"1.500000000\" \
+             A4=\"-2.250000000\" A5=\"0.000000100\" A6=\"123.456789000\"/><IPOC>0004224880</IPOC></Sen>"
         );
         assert_eq!(format_sen(&mut buf, "ImFree", &[f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0], b"1"), Err(SenError));
         assert_eq!(format_sen(&mut buf, "ImFree", &[0.0; 6], b"1a"), Err(SenError));
         // The longest: a 32-character type, corrections of -720 deg, a 20-digit IPOC.
         let t = "T".repeat(32);
         assert!(format_sen(&mut buf, &t, &[-720.123456; 6], b"18446744073709551615").is_ok());
+        assert!(format_sen(&mut buf, &t, &[-999_999.5; 6], b"18446744073709551615").is_ok());
     }
 
     fn rob_doc(aipos: [f64; 6], aspos: [f64; 6], delay: u32, ipoc: u64) -> String {

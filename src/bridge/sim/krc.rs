@@ -310,7 +310,15 @@ pub fn run(cfg: &KrcConfig, stop: &AtomicBool) -> Result<KrcSummary, KrcError> {
         }
         if let Some((feed_socket, to)) = &feed {
             let flags = if rsi.is_some() { FLAG_RSI_ACTIVE } else { 0 };
-            let sample = MotionSample { flags, ipoc, t_s: tick.as_secs_f64(), axes_deg: actual };
+            let m = drives.motion();
+            let sample = MotionSample {
+                flags,
+                ipoc,
+                t_s: tick.as_secs_f64(),
+                axes_deg: m.position_deg,
+                velocity_deg_s: m.velocity_deg_s,
+                acceleration_deg_s2: m.acceleration_deg_s2,
+            };
             // The feed is best effort: a receiver that is not up yet is no error.
             let _ = feed_socket.send_to(&sample.encode(), to);
         }

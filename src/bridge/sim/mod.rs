@@ -6,8 +6,8 @@
 //! [`motion_feed`], and the sensor reads the wrench the dynamics model predicts for that
 //! measured motion.
 
-pub mod differentiator;
 pub mod drives;
+pub mod feed_reader;
 pub mod krc;
 pub mod motion_feed;
 pub mod netft;

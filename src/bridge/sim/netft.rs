@@ -23,8 +23,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::differentiator::DifferentiatorError;
-use super::motion_feed::MotionSample;
+use super::feed_reader::{FeedReader, FeedShared};
 use super::rdt::{RECORD_LEN, Record, Request, parse_request};
 use super::robot_axes::RobotAxes;
 use super::wrench_source::WrenchSource;
@@ -60,10 +59,6 @@ pub struct NetftConfig {
     pub static_axes_deg: [f64; 6],
     /// IPO cycle of the motion feed (s).
     pub motion_cycle_s: f64,
-    /// Differentiator window (samples) and polynomial degree.
-    pub diff_window: usize,
-    /// Polynomial degree of the differentiator (2 or 3).
-    pub diff_order: usize,
     /// RDT output rate (Hz).
     pub rate_hz: f64,
     /// Internal sample rate behind `ft_sequence` (Hz).
@@ -160,27 +155,36 @@ pub enum NetftError {
     /// Binding, sending or receiving failed.
     #[error("RDT socket: {0}")]
     Io(#[from] std::io::Error),
-    /// Bad differentiator settings.
-    #[error(transparent)]
-    Differentiator(#[from] DifferentiatorError),
 }
 
-/// [`run`] on sockets already bound (and non-blocking), so a caller can print or pick
-/// their addresses first.
+/// [`run`] on sockets already bound (the RDT one non-blocking; the motion one is read on
+/// a thread of its own, [`FeedReader`]), so a caller can print or pick their addresses first.
 pub fn run_on(
     cfg: &NetftConfig,
     socket: &UdpSocket,
     motion: Option<&UdpSocket>,
     stop: &AtomicBool,
 ) -> Result<NetftSummary, NetftError> {
-    let mut source = WrenchSource::new(
-        cfg.robot.clone(),
-        cfg.sensor_in_model,
-        cfg.static_axes_deg,
-        cfg.motion_cycle_s,
-        cfg.diff_window,
-        cfg.diff_order,
-    )?;
+    let shared = FeedShared::default();
+    std::thread::scope(|scope| {
+        let feed = motion.map(|m| FeedReader::spawn(scope, m, &shared)).transpose()?;
+        let out = serve(cfg, socket, feed.as_ref(), stop);
+        let fed = feed.map_or(Ok(()), FeedReader::finish);
+        let s = out?;
+        fed?;
+        Ok(s)
+    })
+}
+
+/// The output loop: records at the configured rate, requests answered between them.
+fn serve(
+    cfg: &NetftConfig,
+    socket: &UdpSocket,
+    feed: Option<&FeedReader<'_>>,
+    stop: &AtomicBool,
+) -> Result<NetftSummary, NetftError> {
+    let mut source =
+        WrenchSource::new(cfg.robot.clone(), cfg.sensor_in_model, cfg.static_axes_deg, cfg.motion_cycle_s);
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let mut s = NetftSummary {
         records_sent: 0,
@@ -230,14 +234,12 @@ pub fn run_on(
         next += period;
         let now = Instant::now();
 
-        if let Some(m) = motion {
-            while let Some((n, _)) = recv(m, &mut buf)? {
-                match MotionSample::decode(&buf[..n]) {
-                    Some(sample) => source.push(&sample, now),
-                    None => s.bad_motion_datagrams += 1,
-                }
+        if let Some(feed) = feed {
+            for (at, sample) in feed.drain() {
+                source.push(&sample, at);
             }
             s.motion_samples = source.samples();
+            s.bad_motion_datagrams = feed.bad_datagrams();
         }
         // The reading before bias, in N and N m: model + offset + noise.
         let w = source.wrench_at(now);
