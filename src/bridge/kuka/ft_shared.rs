@@ -13,6 +13,8 @@ pub struct FtSample {
     pub valid: bool,
     /// Records received so far (a new value means a new record).
     pub records: u64,
+    /// `CLOCK_MONOTONIC` time the newest record arrived (ns): the reading's instant.
+    pub received_ns: u64,
 }
 
 /// The shared slot plus the F/T side's cumulative counters.
@@ -22,6 +24,7 @@ pub struct FtShared {
     wrench: [AtomicU64; 6],
     valid: AtomicU64,
     records: AtomicU64,
+    received_ns: AtomicU64,
     /// Times the reading became invalid.
     pub invalid_events: AtomicU64,
     /// Datagrams rejected (truncated, from another address).
@@ -39,6 +42,7 @@ impl FtShared {
         }
         self.valid.store(s.valid as u64, Ordering::Relaxed);
         self.records.store(s.records, Ordering::Relaxed);
+        self.received_ns.store(s.received_ns, Ordering::Relaxed);
         self.version.store(v.wrapping_add(2), Ordering::Release);
     }
 
@@ -53,9 +57,10 @@ impl FtShared {
             let wrench = core::array::from_fn(|i| f64::from_bits(self.wrench[i].load(Ordering::Relaxed)));
             let valid = self.valid.load(Ordering::Relaxed) != 0;
             let records = self.records.load(Ordering::Relaxed);
+            let received_ns = self.received_ns.load(Ordering::Relaxed);
             std::sync::atomic::fence(Ordering::Acquire);
             if self.version.load(Ordering::Relaxed) == v0 {
-                return FtSample { wrench, valid, records };
+                return FtSample { wrench, valid, records, received_ns };
             }
         }
     }
@@ -73,7 +78,7 @@ mod tests {
         let writer = std::thread::spawn(move || {
             for k in 1..=200_000u64 {
                 let x = k as f64;
-                w.write(&FtSample { wrench: [x; 6], valid: k % 2 == 0, records: k });
+                w.write(&FtSample { wrench: [x; 6], valid: k % 2 == 0, records: k, received_ns: 3 * k });
             }
         });
         let mut last = 0;
@@ -81,6 +86,7 @@ mod tests {
             let s = shared.read();
             assert!(s.wrench.iter().all(|&x| x == s.records as f64), "{s:?}");
             assert_eq!(s.valid, s.records % 2 == 0 && s.records != 0);
+            assert_eq!(s.received_ns, 3 * s.records);
             assert!(s.records >= last);
             last = s.records;
         }

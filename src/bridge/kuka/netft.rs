@@ -26,6 +26,7 @@ use nalgebra::{IsometryMatrix3, Vector3};
 
 use super::config::NetFtConfig;
 use super::ft_shared::{FtSample, FtShared};
+use crate::rt::monotonic_ns;
 
 /// RDT request header.
 pub const RDT_HEADER: u16 = 0x1234;
@@ -228,6 +229,7 @@ pub fn run_client(
             event(FtEvent::Requested);
         }
         if let Ok((n, from)) = socket.recv_from(&mut buf) {
+            let received_ns = monotonic_ns();
             // A stranger's datagram or a truncated record is counted; the timeout below
             // still runs (a flood of bad datagrams is not a reading).
             let sensor = same_sensor(&from, &cfg.address);
@@ -244,6 +246,7 @@ pub fn run_client(
                     _ => {}
                 }
                 sample.records += 1;
+                sample.received_ns = received_ns;
                 sample.wrench = scale.wrench(&r.counts);
                 sample.valid = monitor.valid();
             }

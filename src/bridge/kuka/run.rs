@@ -502,7 +502,8 @@ pub fn run(
 }
 
 /// Publishes one state: q and q̇ from AIPos, the setpoint behind the last correction, the
-/// flags, the (tared) F/T reading and the counters.
+/// flags, the (tared) F/T reading and the counters. With a valid reading older than the
+/// last AIPos, the state is of the reading's instant (`time_ns`), q interpolated there.
 fn publish(
     ports: &BridgePorts,
     st: &mut State,
@@ -530,11 +531,14 @@ fn publish(
     if sps.violations > 0 {
         flags |= state_flags::LIMIT_VIOLATION_SEEN;
     }
+    // One instant for q and the wrench: the reading's, with q between the last two AIPos
+    // (a record is up to a record period older than the datagram that triggers the state).
+    let measured_ns = if ft_ok && ft.received_ns < session.last_rx_ns() { ft.received_ns } else { now_ns };
     st.sequence += 1;
-    st.time_ns = now_ns;
+    st.time_ns = measured_ns.min(now_ns);
     st.status_flags = flags;
     st.last_setpoint_sequence = follower.map_or(st.last_setpoint_sequence, Follower::ak_sequence);
-    st.q_rad = *session.q_rad();
+    st.q_rad = if measured_ns < now_ns { session.q_rad_at(measured_ns) } else { *session.q_rad() };
     st.qd_rad_s = if session.live() { *session.qd_rad_s() } else { [0.0; N_JOINTS] };
     // RSI as configured sends no joint torques.
     st.tau_nm = [0.0; N_JOINTS];

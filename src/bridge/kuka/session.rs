@@ -53,6 +53,9 @@ pub struct Session {
     q_rad: [f64; N_JOINTS],
     qd_rad_s: [f64; N_JOINTS],
     have_q: bool,
+    /// The AIPos before the last one and when it arrived (= the last one's at a session's start).
+    prev_q_rad: [f64; N_JOINTS],
+    prev_rx_ns: u64,
     delay_closed: u64,
     delay_current: u64,
     sessions: u64,
@@ -99,6 +102,8 @@ impl Session {
             q_rad: [0.0; N_JOINTS],
             qd_rad_s: [0.0; N_JOINTS],
             have_q: false,
+            prev_q_rad: [0.0; N_JOINTS],
+            prev_rx_ns: 0,
             delay_closed: 0,
             delay_current: 0,
             sessions: 0,
@@ -204,6 +209,7 @@ impl Session {
         self.live = true;
         self.suspended = false;
         self.last_ipoc = frame.ipoc;
+        let previous_rx_ns = self.last_rx_ns;
         self.last_rx_ns = now_ns;
         if let Some(d) = frame.delay {
             // Cumulative within a session; a decrease is a counter the KRC reset.
@@ -213,7 +219,10 @@ impl Session {
             self.delay_current = d;
         }
         let q = self.axis_map.q_rad_from_axes_deg(&frame.aipos_deg);
-        if new_session || resumed_after_ns > 0 || !self.have_q {
+        let continuous = !(new_session || resumed_after_ns > 0 || !self.have_q);
+        (self.prev_q_rad, self.prev_rx_ns) =
+            if continuous { (self.q_rad, previous_rx_ns) } else { (q, now_ns) };
+        if !continuous {
             self.qd_rad_s = [0.0; N_JOINTS];
         } else {
             let dt = steps as f64 * self.cycle_s;
@@ -238,6 +247,25 @@ impl Session {
     /// Measured joint positions (rad), from the last AIPos.
     pub fn q_rad(&self) -> &[f64; N_JOINTS] {
         &self.q_rad
+    }
+
+    /// Measured joint positions (rad) at `t_ns`, between the last two AIPos by their
+    /// arrival times (each stands for the KRC's measurement of its cycle); clamped to that
+    /// span, never extrapolated. The F/T reading the bridge pairs with AIPos is up to a
+    /// record period older than the datagram, and at 1 rad/s the SITS's wrench turns
+    /// ~0.14 N per ms: a state's q and wrench must be of one instant for Eq. 9.
+    pub fn q_rad_at(&self, t_ns: u64) -> [f64; N_JOINTS] {
+        let (t0, t1) = (self.prev_rx_ns, self.last_rx_ns);
+        if t_ns >= t1 || t1 <= t0 {
+            return self.q_rad;
+        }
+        let s = t_ns.saturating_sub(t0) as f64 / (t1 - t0) as f64;
+        core::array::from_fn(|i| self.prev_q_rad[i] + s * (self.q_rad[i] - self.prev_q_rad[i]))
+    }
+
+    /// Arrival time of the last accepted datagram (ns).
+    pub fn last_rx_ns(&self) -> u64 {
+        self.last_rx_ns
     }
 
     /// Measured joint velocities (rad/s), filtered; zero outside a session.
@@ -374,5 +402,26 @@ mod tests {
             f.accept(&frame(0.4 * k as f64, 0, 4 + 4 * k), &krc, 4 * k * MS, |_| true).unwrap();
         }
         assert!((f.qd_rad_s()[0].to_degrees() + 100.0).abs() < 1e-6);
+    }
+
+    /// q at an instant between the last two AIPos is interpolated by their arrival times,
+    /// clamped to that span; a new session has no span yet.
+    #[test]
+    fn q_at_an_instant_between_the_last_two_measurements() {
+        let mut s = session(0.0);
+        let krc: SocketAddr = "10.0.0.2:6008".parse().unwrap();
+        s.accept(&frame(1.0, 0, 100), &krc, 10 * MS, |_| true).unwrap();
+        // One measurement: q wherever asked.
+        assert_eq!(s.q_rad_at(9 * MS), *s.q_rad());
+        s.accept(&frame(2.0, 0, 104), &krc, 14 * MS, |_| true).unwrap();
+        let a1 = |q: [f64; N_JOINTS]| -q[0].to_degrees(); // A1 runs opposite to q1 here
+        assert!((a1(s.q_rad_at(13 * MS)) - 1.75).abs() < 1e-12);
+        assert!((a1(s.q_rad_at(10 * MS)) - 1.0).abs() < 1e-12);
+        assert!((a1(s.q_rad_at(5 * MS)) - 1.0).abs() < 1e-12, "never before the span");
+        assert!((a1(s.q_rad_at(20 * MS)) - 2.0).abs() < 1e-12, "never past the newest");
+        // After a silence that suspended the session, the span starts afresh.
+        assert!(s.check_silence(60 * MS));
+        s.accept(&frame(3.0, 0, 160), &krc, 70 * MS, |_| true).unwrap();
+        assert!((a1(s.q_rad_at(40 * MS)) - 3.0).abs() < 1e-12);
     }
 }

@@ -101,7 +101,7 @@ mod tests {
         let raw: [f64; 6] = core::array::from_fn(|k| model[k] + bias[k]);
         let mut t = Tare::new(3, true);
         assert!(!t.ready());
-        let s = |k: u64, valid| FtSample { wrench: raw, valid, records: k };
+        let s = |k: u64, valid| FtSample { wrench: raw, valid, records: k, received_ns: 0 };
         assert_eq!(t.step(&s(1, true), true, || model), None);
         assert_eq!(t.step(&s(1, true), true, || model), None, "same record twice counts once");
         assert_eq!(t.step(&s(2, true), false, || model), None, "moving: start again");
