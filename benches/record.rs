@@ -26,6 +26,8 @@ fn replaying() -> (Servo, State, Setpoint) {
     let monitors = MonitorConfig {
         ft_reaction: Reaction::Warn,
         ft_cycles: 1,
+        ft_allowance_force_n: 0.0,
+        ft_allowance_torque_nm: 0.0,
         tracking_max_rad: 1.0,
         tracking_reaction: Reaction::Warn,
         tracking_lag_cycles: 0,

@@ -52,6 +52,11 @@ pub struct MonitorConfig {
     pub ft_reaction: Reaction,
     /// Consecutive cycles beyond γ_M before reacting (1 = at once).
     pub ft_cycles: u32,
+    /// Added to the plan's force γ_M for the runtime check (N): what a real sensor's noise
+    /// and calibration error need; γ_M (Table 1) is a planning tolerance.
+    pub ft_allowance_force_n: f64,
+    /// Added to the plan's torque γ_M for the runtime check (N m).
+    pub ft_allowance_torque_nm: f64,
     /// Largest |q_measured − q_applied setpoint| (rad).
     pub tracking_max_rad: f64,
     /// Reaction to a tracking error beyond the bound.
@@ -162,6 +167,10 @@ struct RtFile {
 struct MonitorFile {
     ft_reaction: Reaction,
     ft_cycles: u32,
+    #[serde(default)]
+    ft_allowance_force_n: f64,
+    #[serde(default)]
+    ft_allowance_torque_nm: f64,
     tracking_max_rad: f64,
     tracking_reaction: Reaction,
     #[serde(default)]
@@ -169,6 +178,10 @@ struct MonitorFile {
     stale_cycles: u32,
     stale_reaction: Reaction,
 }
+
+/// Largest `monitors.ft_allowance_force_n` (N) and `ft_allowance_torque_nm` (N m): a
+/// typo must not switch the Eq. 9 check off (the SITS weighs 271 N).
+pub const MAX_FT_ALLOWANCE: (f64, f64) = (50.0, 10.0);
 
 /// Largest `monitors.tracking_lag_ms`: far beyond any robot interface's delay.
 pub const MAX_TRACKING_LAG_MS: f64 = 100.0;
@@ -214,6 +227,8 @@ pub fn parse_daemon_config(file: &Path, text: &str) -> Result<DaemonConfig, Conf
     if m.ft_cycles == 0 {
         return Err(v.error("monitors.ft_cycles", "must be >= 1", 0));
     }
+    v.in_range("monitors.ft_allowance_force_n", m.ft_allowance_force_n, 0.0, MAX_FT_ALLOWANCE.0)?;
+    v.in_range("monitors.ft_allowance_torque_nm", m.ft_allowance_torque_nm, 0.0, MAX_FT_ALLOWANCE.1)?;
     if m.stale_cycles < 2 {
         return Err(v.error(
             "monitors.stale_cycles",
@@ -261,6 +276,8 @@ pub fn parse_daemon_config(file: &Path, text: &str) -> Result<DaemonConfig, Conf
         monitors: MonitorConfig {
             ft_reaction: m.ft_reaction,
             ft_cycles: m.ft_cycles,
+            ft_allowance_force_n: m.ft_allowance_force_n,
+            ft_allowance_torque_nm: m.ft_allowance_torque_nm,
             tracking_max_rad: m.tracking_max_rad,
             tracking_reaction: m.tracking_reaction,
             tracking_lag_cycles,
@@ -290,6 +307,10 @@ mod tests {
         let without = GOOD.replace("tracking_lag_ms = 12.0", "");
         let c = parse_daemon_config(Path::new("x.toml"), &without).unwrap();
         assert_eq!(c.monitors.tracking_lag_cycles, 0, "optional, default 0");
+        let without =
+            GOOD.replace("ft_allowance_force_n = 0.0", "").replace("ft_allowance_torque_nm = 0.0", "");
+        let c = parse_daemon_config(Path::new("x.toml"), &without).unwrap();
+        assert_eq!((c.monitors.ft_allowance_force_n, c.monitors.ft_allowance_torque_nm), (0.0, 0.0));
         assert_eq!(c.record.path, Path::new("/var/log/orbitrig/cycles.csv"));
     }
 
@@ -318,6 +339,12 @@ mod tests {
             e,
             "x.toml:monitors.tracking_lag_ms: is 320 servo cycles at 4000 Hz, more than the 256 kept (80)"
         );
+        let bad = GOOD.replace("ft_allowance_force_n = 0.0", "ft_allowance_force_n = -0.1");
+        let e = parse_daemon_config(Path::new("x.toml"), &bad).unwrap_err().to_string();
+        assert_eq!(e, "x.toml:monitors.ft_allowance_force_n: must be in [0, 50] (-0.1)");
+        let bad = GOOD.replace("ft_allowance_torque_nm = 0.0", "ft_allowance_torque_nm = 1e9");
+        let e = parse_daemon_config(Path::new("x.toml"), &bad).unwrap_err().to_string();
+        assert_eq!(e, "x.toml:monitors.ft_allowance_torque_nm: must be in [0, 10] (1000000000)");
         let bad = format!("{GOOD}\nsurprise = 1\n");
         let e = parse_daemon_config(Path::new("x.toml"), &bad).unwrap_err().to_string();
         assert!(e.contains("unknown field") && e.contains("surprise"), "{e}");

@@ -164,6 +164,8 @@ mod tests {
         MonitorConfig {
             ft_reaction: Reaction::Pause,
             ft_cycles: 3,
+            ft_allowance_force_n: 0.0,
+            ft_allowance_torque_nm: 0.0,
             tracking_max_rad: 0.01,
             tracking_reaction: Reaction::Stop,
             tracking_lag_cycles: 0,

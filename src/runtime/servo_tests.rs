@@ -65,6 +65,8 @@ pub(super) fn monitors(ft: Reaction, stale: Reaction) -> MonitorConfig {
     MonitorConfig {
         ft_reaction: ft,
         ft_cycles: 3,
+        ft_allowance_force_n: 0.0,
+        ft_allowance_torque_nm: 0.0,
         tracking_max_rad: 0.05,
         tracking_reaction: Reaction::Stop,
         tracking_lag_cycles: 0,

@@ -18,6 +18,8 @@ pub fn loaded_servo(robot: &Robot, tracking_max_rad: f64) -> (Servo, [f64; N_JOI
     let monitors = MonitorConfig {
         ft_reaction: Reaction::Warn,
         ft_cycles: 1,
+        ft_allowance_force_n: 0.0,
+        ft_allowance_torque_nm: 0.0,
         tracking_max_rad,
         tracking_reaction: Reaction::Warn,
         tracking_lag_cycles: 0,

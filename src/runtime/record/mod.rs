@@ -35,7 +35,7 @@
 //! | `applied_mode`, `applied_plan_time_s`, `applied_q1_rad`… | the applied setpoint as the servo sent it (`-`/`NaN` if no longer known) |
 //! | `ft_compared` | the measured wrench is compared with the plan (applied and judged setpoints replaying, F/T valid, robot enabled and fault-free), as the Eq. 9 monitor does |
 //! | `planned_fx_n`…`planned_mz_nm` | planned wrench at the plan time of the setpoint the Eq. 9 monitor judges the state against: the closest to the measured q of those sent within `tracking_lag_ms` before the applied one (`NaN` unless `ft_compared`) |
-//! | `gamma_m_force_n`, `gamma_m_torque_nm` | γ_M of the loaded plan (Eq. 9; `NaN` without a plan) |
+//! | `gamma_m_force_n`, `gamma_m_torque_nm` | γ_M of the loaded plan (Eq. 9; `NaN` without a plan); the monitor's bound adds `monitors.ft_allowance_*` |
 //!
 //! The tracking error is `q − applied_q` (the robot against the setpoint it says it
 //! reached); `q − sp_q` of the same cycle adds the transport and robot delay.
@@ -290,6 +290,8 @@ mod tests {
             monitors: MonitorConfig {
                 ft_reaction: Reaction::Warn,
                 ft_cycles: 1,
+                ft_allowance_force_n: 0.0,
+                ft_allowance_torque_nm: 0.0,
                 tracking_max_rad: 0.1,
                 tracking_reaction: Reaction::Warn,
                 tracking_lag_cycles: 0,

@@ -165,7 +165,11 @@ impl Servo {
         let Some(plan) = self.plan.as_deref() else { return };
         // The wrench the robot's measured motion produces is the plan's where the robot is.
         let planned = plan.planned_wrench(followed.plan_t_s);
-        let (gf, gt) = (plan.gamma_m_force_n, plan.gamma_m_torque_nm);
+        let m = &self.s.monitors;
+        let (gf, gt) = (
+            plan.gamma_m_force_n + m.ft_allowance_force_n,
+            plan.gamma_m_torque_nm + m.ft_allowance_torque_nm,
+        );
         let tripped = self.monitors.ft(&st.wrench_sensor, &planned, gf, gt);
         if self.monitors.ft_run() == 1 {
             self.ft_run_start_cycle = self.cycle;

@@ -232,6 +232,33 @@ fn an_invalid_ft_reading_suspends_gamma_m_and_is_counted() {
     assert_eq!(servo.counters().monitors.ft_excursions, 3 + LAG as u64);
 }
 
+/// The configured allowance widens Eq. 9's bound on top of the plan's γ_M (1 N here): a
+/// reading 1.5 N off passes with 1 N of allowance, one 2.5 N off does not.
+#[test]
+fn the_ft_allowance_adds_to_gamma_m() {
+    let robot = robot();
+    let mut m = monitors(Reaction::Pause, Reaction::Stop);
+    m.ft_allowance_force_n = 1.0;
+    let mut servo = Servo::new(settings(&robot, m)).unwrap();
+    servo.command(ServoCommand::Load(Box::new(sine_plan(&robot, 1.0)))).unwrap();
+    let (mut bot, mut run) = (Robot1::new(&robot, q0(&robot)), Run::new());
+    drive(&mut servo, &mut bot, 2, None, &mut run);
+    servo.command(ServoCommand::Start).unwrap();
+    drive(&mut servo, &mut bot, 3000, None, &mut run);
+    assert_eq!(servo.mode(), ServoMode::Replaying);
+    bot.ft_offset_n = 1.5;
+    drive(&mut servo, &mut bot, 100, None, &mut run);
+    assert_eq!((servo.mode(), servo.counters().monitors.ft_excursions), (ServoMode::Replaying, 0));
+    bot.ft_offset_n = 2.5;
+    drive(&mut servo, &mut bot, 10, None, &mut run);
+    assert_eq!(servo.mode(), ServoMode::Pausing);
+    // Without the allowance the 1.5 N reading alone pauses.
+    let (mut servo, mut bot, mut run) = started(3000);
+    bot.ft_offset_n = 1.5;
+    drive(&mut servo, &mut bot, 10, None, &mut run);
+    assert_eq!(servo.mode(), ServoMode::Pausing);
+}
+
 /// The round trip of the in-process robot: setpoint k is named by the state published
 /// after setpoint k + LAG, which the servo reads one cycle later: (LAG + 1) periods.
 #[test]
