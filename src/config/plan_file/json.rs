@@ -8,6 +8,7 @@ use serde_json::{Map, Value};
 use sha2::{Digest, Sha256};
 
 use super::build::{hex, sha256_hex};
+use super::direct::direct_sections;
 use super::render::{self, canonical};
 use super::{PLAN_FORMAT, PLAN_FORMAT_V1, PlanFile};
 use crate::config::error::{ConfigError, read_file};
@@ -109,12 +110,35 @@ pub(super) fn seal(file: PlanFile) -> Result<PlanFile, NotFinite> {
 
 /// As [`seal`], with the text of the sealed file (what [`write_plan_file`] writes for it),
 /// from the same walk.
+///
+/// The `trajectory` and `wrench` sections, most of the file, are rendered straight from
+/// their arrays ([`direct_sections`]) and left out of the `Value` tree, which then holds
+/// only the small sections; the bytes are the same either way.
 pub(super) fn seal_text(mut file: PlanFile) -> Result<(PlanFile, Vec<u8>), NotFinite> {
-    let v = to_value(&file);
+    let big = direct_sections(&file.trajectory, &file.wrench);
+    let v = if big.is_some() {
+        let trajectory = std::mem::take(&mut file.trajectory);
+        let wrench = std::mem::take(&mut file.wrench);
+        let v = to_value(&file);
+        (file.trajectory, file.wrench) = (trajectory, wrench);
+        v
+    } else {
+        to_value(&file)
+    };
     let Value::Object(m) = &v else { return Err(NotFinite { key: String::new() }) };
-    let parts = render::sections(m, &UNHASHED);
+    let skip: &[&str] = match big {
+        Some(_) => &[UNHASHED[0], UNHASHED[1], "trajectory", "wrench"],
+        None => &UNHASHED,
+    };
+    let mut parts = render::sections(m, skip);
+    // The direct sections hold no null, so the first null by key path is the same in this
+    // tree as in the whole file's.
     if parts.iter().any(|(_, r)| r.null) {
         return Err(NotFinite { key: find_null(&v, "").unwrap_or_default() });
+    }
+    if let Some(big) = big {
+        parts.extend(big);
+        parts.sort_unstable_by(|a, b| a.0.cmp(b.0));
     }
     let threads = crate::plan::par::default_threads();
     let hashes = crate::plan::par::map_dynamic(parts.len(), threads, |i| sha256_hex(&parts[i].1.canonical));

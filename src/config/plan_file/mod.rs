@@ -15,6 +15,7 @@
 //! with a message that says to plan again.
 
 mod build;
+mod direct;
 mod json;
 mod render;
 mod verify;
@@ -136,7 +137,7 @@ pub struct PathNodeRecord {
 }
 
 /// The fitted trajectory, one entry per sample.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrajectoryRecord {
     /// Sample times (s).
@@ -174,7 +175,7 @@ impl TrajectoryRecord {
 }
 
 /// F/T sensor readings per sample, sensor frame.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WrenchRecord {
     /// Planned (from the joint motion) force (N).

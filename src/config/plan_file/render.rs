@@ -300,7 +300,7 @@ pub(super) fn sections<'a>(m: &'a Map<String, Value>, skip: &[&str]) -> Vec<(&'a
 
 /// The object of the rendered `parts` (sorted by key), as [`both`] writes a non-flat
 /// object at `indent`.
-fn join_object(parts: &[(&str, Rendered)], indent: usize) -> Rendered {
+pub(super) fn join_object(parts: &[(&str, Rendered)], indent: usize) -> Rendered {
     let size = parts.iter().map(|(k, r)| k.len() + r.pretty.len() + 8 + 2 * indent).sum();
     let mut out =
         Rendered { canonical: Vec::with_capacity(size), pretty: Vec::with_capacity(size), null: false };
