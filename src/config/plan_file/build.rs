@@ -5,7 +5,8 @@ use std::path::Path;
 
 use sha2::{Digest, Sha256};
 
-use super::json::{NotFinite, seal, seal_text};
+use super::json::NotFinite;
+use super::seal::{seal, seal_text};
 use super::{
     AxisRecord, Baselines, BranchRouteRecord, CandidateRecord, ComparisonRecord, DecouplingRecord,
     ErrorsRecord, FileRecord, MetricsRecord, PLAN_FORMAT, PathNodeRecord, PathRecord, PlanFile,

@@ -1,17 +1,19 @@
 //! The two big sections of the plan file, `trajectory` and `wrench` (about 44 000 of its
-//! 50 000 numbers), rendered in both forms straight from their arrays: no
-//! `serde_json::Value` per number, no tree to build and free. The bytes are exactly those
-//! [`super::render::sections`] writes for the same values (the same serde_json number
-//! formatting, the same keys sorted, the same layout: a list of scalars on one line, a
-//! list of rows one row a line), so the section hashes, the checksum and the file are
-//! unchanged; a unit test compares the two renderings.
+//! 50 000 numbers), rendered straight from their arrays: no `serde_json::Value` per
+//! number, and each form written once where it is used — the readable form straight into
+//! the file's text, the canonical form into one buffer per section for the hashes — with
+//! no pieces joined or copied. On this VM a fresh page costs ~6 µs to fault in, so the
+//! copies cost more than the formatting.
 //!
-//! Only the common shape is handled here: every array has more than [`MAX_FLAT_LIST`]
-//! entries (so the readable layout puts one row a line) and every number is finite.
-//! Anything else (a tiny N_traj, a NaN to be named by key path) is left to the general
-//! path, which [`direct_sections`] says by returning `None`.
+//! The bytes are exactly those the general path ([`super::render`]) writes for the same
+//! values: the same serde_json number formatting, keys sorted, a list of scalars on one
+//! line and a list of rows one row a line; a unit test compares the two.
+//!
+//! Only the common shape is handled: every array has more than [`MAX_FLAT_LIST`] entries
+//! (so the readable layout puts one row a line) and every number is finite. Anything else
+//! (a tiny N_traj, a NaN to be named by key path) is left to the general path:
+//! [`BigSections::of`] returns `None`.
 
-use super::render::{Rendered, join_object};
 use super::{TrajectoryRecord, WrenchRecord};
 
 /// The longest list of rows the readable layout still writes on one line (`render::flat`).
@@ -44,8 +46,8 @@ impl Column<'_> {
         }
     }
 
-    /// Rough size in numbers, to hand the biggest out first.
-    fn weight(&self) -> usize {
+    /// How many numbers it holds.
+    fn numbers(&self) -> usize {
         match self {
             Column::Scalars(v) => v.len(),
             Column::Rows6(v) => 6 * v.len(),
@@ -53,109 +55,163 @@ impl Column<'_> {
         }
     }
 
-    /// Both forms as a child of a top-level section (readable form at indent 2).
-    fn render(&self) -> Rendered {
-        // About 20 bytes a number in either form.
-        let size = 24 * self.weight() + 16;
-        let mut r =
-            Rendered { canonical: Vec::with_capacity(size), pretty: Vec::with_capacity(size), null: false };
+    /// Canonical form: `[a,b]` or `[[a,b],[c,d]]`.
+    fn canonical_into(&self, out: &mut Vec<u8>) {
         match self {
-            Column::Scalars(v) => inline_row(v, &mut r.canonical, &mut r.pretty),
-            Column::Rows6(v) => rows(v, &mut r.canonical, &mut r.pretty),
-            Column::Rows3(v) => rows(v, &mut r.canonical, &mut r.pretty),
+            Column::Scalars(v) => row(v, b",", out),
+            Column::Rows6(v) => rows(v, b"[", b",", b"]", b",", out),
+            Column::Rows3(v) => rows(v, b"[", b",", b"]", b",", out),
         }
-        r
+    }
+
+    /// Readable form as a child of a top-level section (indent 2): scalars on one line,
+    /// rows one a line at indent 3.
+    fn pretty_into(&self, out: &mut Vec<u8>) {
+        const OPEN: &[u8] = b"[\n      ";
+        const CLOSE: &[u8] = b"\n    ]";
+        const NEXT: &[u8] = b",\n      ";
+        match self {
+            Column::Scalars(v) => row(v, b", ", out),
+            Column::Rows6(v) => rows(v, OPEN, b", ", CLOSE, NEXT, out),
+            Column::Rows3(v) => rows(v, OPEN, b", ", CLOSE, NEXT, out),
+        }
     }
 }
 
-/// A finite number exactly as serde_json prints it (its shortest round-trip form), into
-/// `c` and copied to `p`.
+/// A finite number exactly as serde_json prints it (its shortest round-trip form).
 #[inline]
-fn number(x: f64, c: &mut Vec<u8>, p: &mut Vec<u8>) {
-    let start = c.len();
+fn number(x: f64, out: &mut Vec<u8>) {
     // Writing a number into a Vec cannot fail.
-    let _ = serde_json::to_writer(&mut *c, &x);
-    p.extend_from_slice(&c[start..]);
+    let _ = serde_json::to_writer(&mut *out, &x);
 }
 
-/// `[a,b,…]` to `c` and `[a, b, …]` to `p`.
-fn inline_row(v: &[f64], c: &mut Vec<u8>, p: &mut Vec<u8>) {
-    c.push(b'[');
-    p.push(b'[');
+/// `[a<sep>b<sep>…]`.
+fn row(v: &[f64], sep: &[u8], out: &mut Vec<u8>) {
+    out.push(b'[');
     for (i, &x) in v.iter().enumerate() {
         if i > 0 {
-            c.push(b',');
-            p.extend_from_slice(b", ");
+            out.extend_from_slice(sep);
         }
-        number(x, c, p);
+        number(x, out);
     }
-    c.push(b']');
-    p.push(b']');
+    out.push(b']');
 }
 
-/// A list of rows at indent 2: canonical on one line, readable one row a line.
-fn rows<const N: usize>(v: &[[f64; N]], c: &mut Vec<u8>, p: &mut Vec<u8>) {
-    c.push(b'[');
-    p.extend_from_slice(b"[\n");
-    for (i, row) in v.iter().enumerate() {
+/// A non-empty list of rows: `open`, the rows separated by `next`, `close`.
+fn rows<const N: usize>(
+    v: &[[f64; N]],
+    open: &[u8],
+    sep: &[u8],
+    close: &[u8],
+    next: &[u8],
+    out: &mut Vec<u8>,
+) {
+    out.extend_from_slice(open);
+    for (i, r) in v.iter().enumerate() {
         if i > 0 {
-            c.push(b',');
+            out.extend_from_slice(next);
         }
-        p.extend_from_slice(b"      ");
-        inline_row(row, c, p);
-        p.extend_from_slice(if i + 1 < v.len() { b",\n" } else { b"\n" });
+        row(r, sep, out);
     }
-    c.push(b']');
-    p.extend_from_slice(b"    ]");
+    out.extend_from_slice(close);
 }
 
-/// The `trajectory` and `wrench` sections, both forms, as `(key, rendered)` sorted by
-/// key; `None` when they are not of the common shape (see the module doc).
-pub(super) fn direct_sections(
-    t: &TrajectoryRecord,
-    w: &WrenchRecord,
-) -> Option<[(&'static str, Rendered); 2]> {
-    // Children sorted by key, as the canonical form has them.
-    let traj: [(&str, Column); 7] = [
-        ("jerk_rad_s3", Column::Rows6(&t.jerk_rad_s3)),
-        ("power_w", Column::Scalars(&t.power_w)),
-        ("q_rad", Column::Rows6(&t.q_rad)),
-        ("qd_rad_s", Column::Rows6(&t.qd_rad_s)),
-        ("qdd_rad_s2", Column::Rows6(&t.qdd_rad_s2)),
-        ("t_s", Column::Scalars(&t.t_s)),
-        ("tau_nm", Column::Rows6(&t.tau_nm)),
-    ];
-    let wrench: [(&str, Column); 4] = [
-        ("given_force_n", Column::Rows3(&w.given_force_n)),
-        ("given_torque_nm", Column::Rows3(&w.given_torque_nm)),
-        ("planned_force_n", Column::Rows3(&w.planned_force_n)),
-        ("planned_torque_nm", Column::Rows3(&w.planned_torque_nm)),
-    ];
-    let columns: Vec<&(&str, Column)> = traj.iter().chain(&wrench).collect();
-    if columns.iter().any(|(_, c)| c.len() <= MAX_FLAT_LIST || !c.all_finite()) {
-        return None;
+/// A section: its key and its children, sorted by key as the canonical form has them.
+type Section<'a> = (&'static str, Vec<(&'static str, Column<'a>)>);
+
+/// The `trajectory` and `wrench` sections of a plan file, ready to render.
+pub(super) struct BigSections<'a> {
+    sections: [Section<'a>; 2],
+}
+
+impl<'a> BigSections<'a> {
+    /// The sections of `t` and `w`, sorted by key; `None` when they are not of the common
+    /// shape (see the module doc).
+    pub(super) fn of(t: &'a TrajectoryRecord, w: &'a WrenchRecord) -> Option<Self> {
+        let traj = vec![
+            ("jerk_rad_s3", Column::Rows6(&t.jerk_rad_s3)),
+            ("power_w", Column::Scalars(&t.power_w)),
+            ("q_rad", Column::Rows6(&t.q_rad)),
+            ("qd_rad_s", Column::Rows6(&t.qd_rad_s)),
+            ("qdd_rad_s2", Column::Rows6(&t.qdd_rad_s2)),
+            ("t_s", Column::Scalars(&t.t_s)),
+            ("tau_nm", Column::Rows6(&t.tau_nm)),
+        ];
+        let wrench = vec![
+            ("given_force_n", Column::Rows3(&w.given_force_n)),
+            ("given_torque_nm", Column::Rows3(&w.given_torque_nm)),
+            ("planned_force_n", Column::Rows3(&w.planned_force_n)),
+            ("planned_torque_nm", Column::Rows3(&w.planned_torque_nm)),
+        ];
+        let ok = traj.iter().chain(&wrench).all(|(_, c)| c.len() > MAX_FLAT_LIST && c.all_finite());
+        ok.then_some(Self { sections: [("trajectory", traj), ("wrench", wrench)] })
     }
-    let mut order: Vec<usize> = (0..columns.len()).collect();
-    order.sort_by_key(|&i| std::cmp::Reverse(columns[i].1.weight()));
-    let threads = crate::plan::par::default_threads();
-    let done = crate::plan::par::map_dynamic(order.len(), threads, |k| columns[order[k]].1.render());
-    let mut rendered: Vec<Option<Rendered>> = (0..columns.len()).map(|_| None).collect();
-    for (k, r) in order.into_iter().zip(done) {
-        rendered[k] = Some(r);
+
+    /// The section keys, in order.
+    pub(super) fn keys(&self) -> [&'static str; 2] {
+        [self.sections[0].0, self.sections[1].0]
     }
-    let mut it = columns.iter().zip(rendered).map(|((key, _), r)| (*key, r.unwrap_or_default()));
-    let traj_parts: Vec<(&str, Rendered)> = it.by_ref().take(traj.len()).collect();
-    let wrench_parts: Vec<(&str, Rendered)> = it.collect();
-    Some([("trajectory", join_object(&traj_parts, 1)), ("wrench", join_object(&wrench_parts, 1))])
+
+    /// A generous size of either form of both sections, in bytes (about 20 a number).
+    pub(super) fn size_hint(&self) -> usize {
+        self.sections.iter().flat_map(|(_, c)| c).map(|(_, c)| 26 * c.numbers() + 64).sum()
+    }
+
+    /// Each section's canonical JSON (`{"key":[…],…}`), in order.
+    pub(super) fn canonical(&self) -> [Vec<u8>; 2] {
+        self.sections.each_ref().map(|(_, children)| {
+            let size = children.iter().map(|(_, c)| 26 * c.numbers() + 32).sum();
+            let mut out = Vec::with_capacity(size);
+            out.push(b'{');
+            for (i, (k, c)) in children.iter().enumerate() {
+                if i > 0 {
+                    out.push(b',');
+                }
+                key_into(k, &mut out);
+                out.push(b':');
+                c.canonical_into(&mut out);
+            }
+            out.push(b'}');
+            out
+        })
+    }
+
+    /// Both sections as entries of the file's readable layout, `  "trajectory": {…},\n
+    /// "wrench": {…}` (no separator before or after), appended to `out`.
+    pub(super) fn pretty_entries_into(&self, out: &mut Vec<u8>) {
+        for (s, (key, children)) in self.sections.iter().enumerate() {
+            if s > 0 {
+                out.extend_from_slice(b",\n");
+            }
+            out.extend_from_slice(b"  ");
+            key_into(key, out);
+            out.extend_from_slice(b": {\n");
+            for (i, (k, c)) in children.iter().enumerate() {
+                out.extend_from_slice(b"    ");
+                key_into(k, out);
+                out.extend_from_slice(b": ");
+                c.pretty_into(out);
+                out.extend_from_slice(if i + 1 < children.len() { b",\n" } else { b"\n" });
+            }
+            out.extend_from_slice(b"  }");
+        }
+    }
+}
+
+/// A JSON object key as serde_json escapes it (these keys need no escaping).
+fn key_into(k: &str, out: &mut Vec<u8>) {
+    out.push(b'"');
+    out.extend_from_slice(k.as_bytes());
+    out.push(b'"');
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::plan_file::render::sections;
+    use crate::config::plan_file::render::{canonical, render_bytes};
 
     fn records(n: usize) -> (TrajectoryRecord, WrenchRecord) {
-        // Numbers of every kind serde_json prints differently: integers, -0, tiny, huge.
+        // Numbers serde_json prints in different forms: integers, -0, tiny, huge.
         let x = |k: usize, i: usize| match (k * 7 + i) % 5 {
             0 => (k * 6 + i) as f64,
             1 => -0.0,
@@ -187,36 +243,28 @@ mod tests {
     fn the_big_sections_render_as_the_general_path_does() {
         for n in [9, 10, 57] {
             let (t, w) = records(n);
+            let big = BigSections::of(&t, &w).expect("common shape");
             let v = serde_json::json!({ "trajectory": t, "wrench": w });
-            let serde_json::Value::Object(m) = &v else { unreachable!() };
-            let general = sections(m, &[]);
-            let direct = direct_sections(&t, &w).expect("common shape");
-            for ((gk, g), (dk, d)) in general.iter().zip(&direct) {
-                assert_eq!(gk, dk);
-                assert_eq!(
-                    String::from_utf8_lossy(&d.canonical),
-                    String::from_utf8_lossy(&g.canonical),
-                    "{n} {gk}"
-                );
-                assert_eq!(
-                    String::from_utf8_lossy(&d.pretty),
-                    String::from_utf8_lossy(&g.pretty),
-                    "{n} {gk}"
-                );
-                assert!(!d.null && !g.null);
-            }
+            let c = big.canonical();
+            assert_eq!(c[0], canonical(&v["trajectory"]), "{n}");
+            assert_eq!(c[1], canonical(&v["wrench"]), "{n}");
+            let mut text = b"{\n".to_vec();
+            big.pretty_entries_into(&mut text);
+            text.extend_from_slice(b"\n}\n");
+            assert_eq!(String::from_utf8(text).unwrap(), String::from_utf8(render_bytes(&v)).unwrap(), "{n}");
+            assert!(2 * c[0].len() < big.size_hint());
         }
     }
 
     #[test]
     fn short_or_non_finite_arrays_are_left_to_the_general_path() {
         let (t, w) = records(MAX_FLAT_LIST);
-        assert!(direct_sections(&t, &w).is_none());
+        assert!(BigSections::of(&t, &w).is_none());
         let (mut t, w) = records(20);
         t.qdd_rad_s2[3][2] = f64::NAN;
-        assert!(direct_sections(&t, &w).is_none());
+        assert!(BigSections::of(&t, &w).is_none());
         let (t, mut w) = records(20);
         w.given_force_n[19][0] = f64::INFINITY;
-        assert!(direct_sections(&t, &w).is_none());
+        assert!(BigSections::of(&t, &w).is_none());
     }
 }

@@ -8,7 +8,6 @@ use serde_json::{Map, Value};
 use sha2::{Digest, Sha256};
 
 use super::build::{hex, sha256_hex};
-use super::direct::direct_sections;
 use super::render::{self, canonical};
 use super::{PLAN_FORMAT, PLAN_FORMAT_V1, PlanFile};
 use crate::config::error::{ConfigError, read_file};
@@ -22,12 +21,12 @@ pub struct NotFinite {
 }
 
 /// Keys not covered by the section hashes.
-const UNHASHED: [&str; 2] = ["checksum", "section_sha256"];
+pub(super) const UNHASHED: [&str; 2] = ["checksum", "section_sha256"];
 
 /// sha256 of the canonical JSON of an object whose top-level values are already in
 /// canonical form (`parts`, sorted by key): the same bytes as [`render::canonical_into`] of the
 /// object, hashed without joining them.
-fn object_sha256<'a>(parts: impl IntoIterator<Item = (&'a str, &'a [u8])>) -> String {
+pub(super) fn object_sha256<'a>(parts: impl IntoIterator<Item = (&'a str, &'a [u8])>) -> String {
     let mut h = Sha256::new();
     h.update(b"{");
     let mut key = Vec::with_capacity(32);
@@ -81,7 +80,7 @@ fn has_null(v: &Value) -> bool {
 }
 
 /// The first null in `v`, by key path.
-fn find_null(v: &Value, key: &str) -> Option<String> {
+pub(super) fn find_null(v: &Value, key: &str) -> Option<String> {
     if !has_null(v) {
         return None;
     }
@@ -96,65 +95,9 @@ fn find_null(v: &Value, key: &str) -> Option<String> {
     }
 }
 
-fn to_value(file: &PlanFile) -> Value {
+pub(super) fn to_value(file: &PlanFile) -> Value {
     // A struct of numbers, strings and vectors always serialises.
     serde_json::to_value(file).unwrap_or(Value::Null)
-}
-
-/// Fills in the section hashes and the checksum: one serialisation and one walk that
-/// renders every section in both forms ([`super::render`]); each section's canonical bytes
-/// are hashed for its own hash and, in place, for the checksum.
-pub(super) fn seal(file: PlanFile) -> Result<PlanFile, NotFinite> {
-    seal_text(file).map(|(f, _)| f)
-}
-
-/// As [`seal`], with the text of the sealed file (what [`write_plan_file`] writes for it),
-/// from the same walk.
-///
-/// The `trajectory` and `wrench` sections, most of the file, are rendered straight from
-/// their arrays ([`direct_sections`]) and left out of the `Value` tree, which then holds
-/// only the small sections; the bytes are the same either way.
-pub(super) fn seal_text(mut file: PlanFile) -> Result<(PlanFile, Vec<u8>), NotFinite> {
-    let big = direct_sections(&file.trajectory, &file.wrench);
-    let v = if big.is_some() {
-        let trajectory = std::mem::take(&mut file.trajectory);
-        let wrench = std::mem::take(&mut file.wrench);
-        let v = to_value(&file);
-        (file.trajectory, file.wrench) = (trajectory, wrench);
-        v
-    } else {
-        to_value(&file)
-    };
-    let Value::Object(m) = &v else { return Err(NotFinite { key: String::new() }) };
-    let skip: &[&str] = match big {
-        Some(_) => &[UNHASHED[0], UNHASHED[1], "trajectory", "wrench"],
-        None => &UNHASHED,
-    };
-    let mut parts = render::sections(m, skip);
-    // The direct sections hold no null, so the first null by key path is the same in this
-    // tree as in the whole file's.
-    if parts.iter().any(|(_, r)| r.null) {
-        return Err(NotFinite { key: find_null(&v, "").unwrap_or_default() });
-    }
-    if let Some(big) = big {
-        parts.extend(big);
-        parts.sort_unstable_by(|a, b| a.0.cmp(b.0));
-    }
-    let threads = crate::plan::par::default_threads();
-    let hashes = crate::plan::par::map_dynamic(parts.len(), threads, |i| sha256_hex(&parts[i].1.canonical));
-    file.section_sha256 = parts.iter().zip(hashes).map(|((k, _), h)| ((*k).to_string(), h)).collect();
-    // The checksum covers the section hashes too (every key but itself).
-    let hashes = render::section(&serde_json::json!(file.section_sha256));
-    let mut canon: Vec<(&str, &[u8])> = parts.iter().map(|(k, r)| (*k, r.canonical.as_slice())).collect();
-    canon.push(("section_sha256", &hashes.canonical));
-    canon.sort_unstable_by(|a, b| a.0.cmp(b.0));
-    file.checksum = format!("sha256:{}", object_sha256(canon));
-    let checksum = render::section(&Value::String(file.checksum.clone()));
-    let mut pretty: Vec<(&str, &[u8])> = parts.iter().map(|(k, r)| (*k, r.pretty.as_slice())).collect();
-    pretty.push(("section_sha256", &hashes.pretty));
-    pretty.push(("checksum", &checksum.pretty));
-    let text = render::file_text(&pretty);
-    Ok((file, text))
 }
 
 /// `value` as indented JSON with one line per sample; top-level keys in reading order.

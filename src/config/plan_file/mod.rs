@@ -18,6 +18,7 @@ mod build;
 mod direct;
 mod json;
 mod render;
+mod seal;
 mod verify;
 
 use serde::{Deserialize, Serialize};

@@ -11,7 +11,9 @@
 
 use serde_json::{Map, Value};
 
-/// Top-level keys in the order a reader expects them (others follow, sorted).
+/// Top-level keys in the order a reader expects them (others follow, sorted). The two big
+/// sections, `trajectory` and `wrench`, come after every other section but the seal
+/// records, which `super::seal` relies on.
 const TOP_ORDER: [&str; 23] = [
     "format",
     "scenario",
@@ -247,7 +249,11 @@ fn weight(v: &Value) -> usize {
 /// (sorted). A section that is a non-flat object is rendered per value, so the big arrays
 /// inside the trajectory and the wrench spread over the threads too; the pieces are
 /// joined exactly as [`both`] would have written the whole.
-pub(super) fn sections<'a>(m: &'a Map<String, Value>, skip: &[&str]) -> Vec<(&'a str, Rendered)> {
+pub(super) fn sections<'a>(
+    m: &'a Map<String, Value>,
+    skip: &[&str],
+    threads: usize,
+) -> Vec<(&'a str, Rendered)> {
     let keys: Vec<&'a String> = sorted_keys(m).into_iter().filter(|k| !skip.contains(&k.as_str())).collect();
     let split: Vec<Option<Vec<&'a String>>> = keys
         .iter()
@@ -268,7 +274,6 @@ pub(super) fn sections<'a>(m: &'a Map<String, Value>, skip: &[&str]) -> Vec<(&'a
         }
     }
     items.sort_by_key(|&(.., v)| std::cmp::Reverse(weight(v)));
-    let threads = crate::plan::par::default_threads();
     let rendered = crate::plan::par::map_dynamic(items.len(), threads, |i| {
         let (_, child, v) = items[i];
         let mut r = Rendered::default();
@@ -324,24 +329,45 @@ pub(super) fn join_object(parts: &[(&str, Rendered)], indent: usize) -> Rendered
     out
 }
 
+/// Where top-level key `k` comes in the reading order.
+fn rank(k: &str) -> usize {
+    TOP_ORDER.iter().position(|t| *t == k).unwrap_or(TOP_ORDER.len() - 1)
+}
+
+/// Whether top-level key `a` is written before `b`.
+pub(super) fn reads_before(a: &str, b: &str) -> bool {
+    (rank(a), a) < (rank(b), b)
+}
+
+/// One top-level entry of the file's text, `  "key": <pretty>` (no separator).
+pub(super) fn entry_into(out: &mut Vec<u8>, key: &str, pretty: &[u8]) {
+    pad(out, 1);
+    key_into(key, out);
+    out.extend_from_slice(b": ");
+    out.extend_from_slice(pretty);
+}
+
+/// The opening of the file's text and the entries of `parts` (top-level sections'
+/// readable forms, any order) in reading order, separated, without the closing.
+pub(super) fn entries_into(out: &mut Vec<u8>, parts: &[(&str, &[u8])]) {
+    let mut order: Vec<usize> = (0..parts.len()).collect();
+    order.sort_by(|&a, &b| rank(parts[a].0).cmp(&rank(parts[b].0)).then(parts[a].0.cmp(parts[b].0)));
+    out.extend_from_slice(b"{\n");
+    for (i, &j) in order.iter().enumerate() {
+        if i > 0 {
+            out.extend_from_slice(b",\n");
+        }
+        entry_into(out, parts[j].0, parts[j].1);
+    }
+}
+
 /// The file's text from its top-level sections' readable forms (any order): keys in
 /// reading order, as the readable layout of the whole object.
 pub(super) fn file_text(parts: &[(&str, &[u8])]) -> Vec<u8> {
-    let rank = |k: &str| TOP_ORDER.iter().position(|t| *t == k).unwrap_or(TOP_ORDER.len() - 1);
-    let mut order: Vec<usize> = (0..parts.len()).collect();
-    order.sort_by(|&a, &b| rank(parts[a].0).cmp(&rank(parts[b].0)).then(parts[a].0.cmp(parts[b].0)));
     let size = parts.iter().map(|(k, p)| k.len() + p.len() + 8).sum::<usize>() + 4;
     let mut out = Vec::with_capacity(size);
-    out.extend_from_slice(b"{\n");
-    for (i, &j) in order.iter().enumerate() {
-        let (k, p) = parts[j];
-        pad(&mut out, 1);
-        key_into(k, &mut out);
-        out.extend_from_slice(b": ");
-        out.extend_from_slice(p);
-        out.extend_from_slice(if i + 1 < order.len() { b",\n" } else { b"\n" });
-    }
-    out.extend_from_slice(b"}\n");
+    entries_into(&mut out, parts);
+    out.extend_from_slice(if parts.is_empty() { b"}\n" } else { b"\n}\n" });
     out
 }
 
@@ -350,7 +376,7 @@ pub(super) fn file_text(parts: &[(&str, &[u8])]) -> Vec<u8> {
 pub(super) fn render_bytes(value: &Value) -> Vec<u8> {
     match value {
         Value::Object(m) => {
-            let parts = sections(m, &[]);
+            let parts = sections(m, &[], crate::plan::par::default_threads());
             let texts: Vec<(&str, &[u8])> = parts.iter().map(|(k, r)| (*k, r.pretty.as_slice())).collect();
             file_text(&texts)
         }
@@ -458,7 +484,7 @@ mod tests {
         want.push(b'\n');
         assert_eq!(String::from_utf8(render_bytes(&v)).unwrap(), String::from_utf8(want).unwrap());
         let Value::Object(m) = &v else { unreachable!() };
-        for (k, r) in sections(m, &["checksum"]) {
+        for (k, r) in sections(m, &["checksum"], 2) {
             assert_eq!(r.canonical, canonical(&m[k]), "{k}");
             assert!(!r.null);
         }
@@ -475,7 +501,8 @@ mod tests {
         let mut v = sample();
         v["trajectory"]["q_rad"][3][2] = Value::Null;
         let Value::Object(m) = &v else { unreachable!() };
-        let nulls: Vec<&str> = sections(m, &[]).into_iter().filter(|(_, r)| r.null).map(|(k, _)| k).collect();
+        let nulls: Vec<&str> =
+            sections(m, &[], 2).into_iter().filter(|(_, r)| r.null).map(|(k, _)| k).collect();
         assert_eq!(nulls, ["trajectory"]);
     }
 }

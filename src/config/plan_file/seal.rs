@@ -1,0 +1,124 @@
+//! Sealing a plan file: the section hashes, the checksum over every key but itself, and the
+//! file's readable text, from one rendering of each section.
+//!
+//! The common case (N_traj > 8, every number finite) renders the two big sections,
+//! `trajectory` and `wrench`, straight from their arrays ([`BigSections`]): on a second
+//! thread their canonical form and its hashes, on this one the small sections through a
+//! `serde_json::Value` tree and then the big ones' readable form straight into the text.
+//! Anything else takes the general path (the whole file as one tree, [`super::render`]).
+//! Both give the same bytes.
+
+use serde_json::Value;
+
+use super::build::sha256_hex;
+use super::direct::BigSections;
+use super::json::{NotFinite, UNHASHED, find_null, object_sha256, to_value};
+use super::render::{self, Rendered};
+use super::{PlanFile, TrajectoryRecord, WrenchRecord};
+
+/// Fills in the section hashes and the checksum.
+pub(super) fn seal(file: PlanFile) -> Result<PlanFile, NotFinite> {
+    seal_text(file).map(|(f, _)| f)
+}
+
+/// As [`seal`], with the text of the sealed file (what `write_plan_file` writes for it).
+pub(super) fn seal_text(mut file: PlanFile) -> Result<(PlanFile, Vec<u8>), NotFinite> {
+    let trajectory = std::mem::take(&mut file.trajectory);
+    let wrench = std::mem::take(&mut file.wrench);
+    let sealed = match BigSections::of(&trajectory, &wrench) {
+        Some(big) => seal_split(&mut file, &big),
+        None => {
+            (file.trajectory, file.wrench) = (trajectory, wrench);
+            return seal_general(file);
+        }
+    };
+    (file.trajectory, file.wrench) = (trajectory, wrench);
+    sealed.map(|text| (file, text))
+}
+
+/// The whole file as one `Value` tree: every section rendered both ways, hashed, joined.
+fn seal_general(mut file: PlanFile) -> Result<(PlanFile, Vec<u8>), NotFinite> {
+    let v = to_value(&file);
+    let Value::Object(m) = &v else { return Err(NotFinite { key: String::new() }) };
+    let parts = render::sections(m, &UNHASHED, crate::plan::par::default_threads());
+    if parts.iter().any(|(_, r)| r.null) {
+        return Err(NotFinite { key: find_null(&v, "").unwrap_or_default() });
+    }
+    let threads = crate::plan::par::default_threads();
+    let hashes = crate::plan::par::map_dynamic(parts.len(), threads, |i| sha256_hex(&parts[i].1.canonical));
+    file.section_sha256 = parts.iter().zip(hashes).map(|((k, _), h)| ((*k).to_string(), h)).collect();
+    let canon: Vec<(&str, &[u8])> = parts.iter().map(|(k, r)| (*k, r.canonical.as_slice())).collect();
+    let pretty: Vec<(&str, &[u8])> = parts.iter().map(|(k, r)| (*k, r.pretty.as_slice())).collect();
+    let (hashes, checksum) = seal_records(&mut file, &canon);
+    let mut pretty = pretty;
+    pretty.push(("section_sha256", &hashes.pretty));
+    pretty.push(("checksum", &checksum.pretty));
+    Ok((file, render::file_text(&pretty)))
+}
+
+/// Fills in `file.checksum` over `canon` (every section but the two seal records, any
+/// order) and the section hashes already in `file`; returns both records rendered.
+fn seal_records(file: &mut PlanFile, canon: &[(&str, &[u8])]) -> (Rendered, Rendered) {
+    // The checksum covers the section hashes too (every key but itself).
+    let hashes = render::section(&serde_json::json!(file.section_sha256));
+    let mut all: Vec<(&str, &[u8])> = canon.to_vec();
+    all.push(("section_sha256", &hashes.canonical));
+    all.sort_unstable_by(|a, b| a.0.cmp(b.0));
+    file.checksum = format!("sha256:{}", object_sha256(all));
+    let checksum = render::section(&Value::String(file.checksum.clone()));
+    (hashes, checksum)
+}
+
+/// The common case: `file` without its trajectory and wrench (taken out into `big`) as a
+/// tree of the small sections, the big ones rendered on their own. Fills in the hashes
+/// and the checksum of `file` and returns its text.
+fn seal_split(file: &mut PlanFile, big: &BigSections<'_>) -> Result<Vec<u8>, NotFinite> {
+    debug_assert!(file.trajectory == TrajectoryRecord::default() && file.wrench == WrenchRecord::default());
+    std::thread::scope(|s| {
+        // The big sections' canonical form and hashes, beside the rest.
+        let canonical = s.spawn(|| {
+            let bytes = big.canonical();
+            let hashes = bytes.each_ref().map(|b| sha256_hex(b));
+            (bytes, hashes)
+        });
+        let v = to_value(file);
+        let Value::Object(m) = &v else { return Err(NotFinite { key: String::new() }) };
+        let [t, w] = big.keys();
+        let mut skip = UNHASHED.to_vec();
+        skip.extend([t, w]);
+        let small = render::sections(m, &skip, 1);
+        // The big sections hold no null, so the first null by key path is the same in this
+        // tree as in the whole file's.
+        if small.iter().any(|(_, r)| r.null) {
+            return Err(NotFinite { key: find_null(&v, "").unwrap_or_default() });
+        }
+        // The text: the small sections in reading order, all of which come before the
+        // big ones, then the big ones, then the seal records.
+        let head: Vec<(&str, &[u8])> = small.iter().map(|(k, r)| (*k, r.pretty.as_slice())).collect();
+        let mut text = Vec::with_capacity(
+            big.size_hint() + head.iter().map(|(k, p)| k.len() + p.len() + 8).sum::<usize>() + 4096,
+        );
+        render::entries_into(&mut text, &head);
+        debug_assert!(head.iter().all(|(k, _)| render::reads_before(k, t)));
+        text.extend_from_slice(b",\n");
+        big.pretty_entries_into(&mut text);
+        let small_hashes: Vec<String> = small.iter().map(|(_, r)| sha256_hex(&r.canonical)).collect();
+        // A panic on the other thread is a bug there: pass it on.
+        let (bytes, big_hashes) = canonical.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
+        file.section_sha256 = small
+            .iter()
+            .map(|(k, _)| (*k).to_string())
+            .zip(small_hashes)
+            .chain([t, w].into_iter().map(str::to_string).zip(big_hashes))
+            .collect();
+        let mut canon: Vec<(&str, &[u8])> = small.iter().map(|(k, r)| (*k, r.canonical.as_slice())).collect();
+        canon.extend([(t, bytes[0].as_slice()), (w, bytes[1].as_slice())]);
+        let (hashes, checksum) = seal_records(file, &canon);
+        for (k, r) in [("section_sha256", &hashes), ("checksum", &checksum)] {
+            text.extend_from_slice(b",\n");
+            render::entry_into(&mut text, k, &r.pretty);
+        }
+        text.extend_from_slice(b"\n}\n");
+        Ok(text)
+    })
+}
