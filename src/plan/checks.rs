@@ -222,11 +222,47 @@ pub fn verify_threaded(
     trajectory: &JointTrajectory,
     threads: usize,
 ) -> Verification {
+    match verify_unless(robot, dynamics, motion, tolerances, trajectory, threads, &|| false) {
+        Some(v) => v,
+        None => unreachable!("checks that are never abandoned always finish"),
+    }
+}
+
+/// Samples checked between two looks at `abandon` in [`verify_unless`].
+const ABANDON_EVERY: usize = 128;
+
+/// As [`verify_threaded`], given up (`None`) once `abandon()` says so (it must stay true
+/// once it is): each thread's run is checked in pieces of [`ABANDON_EVERY`] samples,
+/// merged in order as the runs are ([`Partial::then`]), so the result is the same.
+pub fn verify_unless(
+    robot: &Robot,
+    dynamics: &Dynamics,
+    motion: &TargetMotion,
+    tolerances: &Tolerances,
+    trajectory: &JointTrajectory,
+    threads: usize,
+    abandon: &(dyn Fn() -> bool + Sync),
+) -> Option<Verification> {
     let parts = super::par::map_chunks(trajectory.t_s.len(), threads, 64, |r| {
-        verify_range(robot, dynamics, motion, trajectory, r)
+        let pieces = r.clone().step_by(ABANDON_EVERY).map(|a| a..(a + ABANDON_EVERY).min(r.end));
+        let mut merged: Option<Partial> = None;
+        for piece in pieces {
+            if abandon() {
+                return None;
+            }
+            let p = verify_range(robot, dynamics, motion, trajectory, piece);
+            merged = Some(match merged {
+                Some(m) => m.then(p),
+                None => p,
+            });
+        }
+        merged
     });
-    let Some(Partial { errors: e, worst, .. }) = parts.into_iter().reduce(Partial::then) else {
-        return Verification::default();
+    if abandon() {
+        return None;
+    }
+    let Some(Partial { errors: e, worst, .. }) = parts.into_iter().flatten().reduce(Partial::then) else {
+        return Some(Verification::default());
     };
     let name = |slot: usize| {
         let i = slot % N_JOINTS + 1;
@@ -263,5 +299,5 @@ pub fn verify_threaded(
             }
         }
     }
-    Verification { errors: e, violations }
+    Some(Verification { errors: e, violations })
 }

@@ -299,11 +299,32 @@ impl EnergyGraph {
         space: &SolutionSpace,
         threads: usize,
     ) -> Self {
+        let never = || false;
+        let ctx = EdgeContext { robot, dynamics, motion, tolerances, options };
+        match Self::build_unless(&ctx, space, threads, &never) {
+            Some(g) => g,
+            None => unreachable!("a graph that is never abandoned is always built"),
+        }
+    }
+
+    /// As [`EnergyGraph::build_threaded`], given up (`None`) between layer pairs once
+    /// `abandon()` says so (it must stay true once it is): the N_dis search stops an
+    /// attempt it no longer needs without waiting for the stage to end.
+    pub fn build_unless(
+        ctx: &EdgeContext<'_>,
+        space: &SolutionSpace,
+        threads: usize,
+        abandon: &(dyn Fn() -> bool + Sync),
+    ) -> Option<Self> {
+        let EdgeContext { robot, dynamics, motion, tolerances, options } = *ctx;
         let sizes: Vec<usize> = space.layers.iter().map(|l| l.nodes.len()).collect();
         let mut energy = LayeredGraph::new(sizes.clone());
         let mut displacement = LayeredGraph::new(sizes);
         let n_pairs = space.n_dis().saturating_sub(1);
-        let judge_pair = |j: usize| -> PairEdges {
+        let judge_pair = |j: usize| -> Option<PairEdges> {
+            if abandon() {
+                return None;
+            }
             let (la, lb) = (&space.layers[j], &space.layers[j + 1]);
             let judge = EdgeJudge::new(robot, dynamics, motion, tolerances, options, la.t_s, lb.t_s - la.t_s);
             let nb = lb.nodes.len();
@@ -321,19 +342,35 @@ impl EnergyGraph {
                     }
                 }
             }
-            (e, d, counts)
+            Some((e, d, counts))
         };
         // Pairs differ in cost (node counts, how early edges are cut): hand them out one at
         // a time rather than in two fixed halves.
         let pairs = super::par::map_dynamic(n_pairs, threads, judge_pair);
         let mut rejections = Vec::with_capacity(n_pairs);
-        for (j, (e, d, counts)) in pairs.into_iter().enumerate() {
+        for (j, pair) in pairs.into_iter().enumerate() {
+            let (e, d, counts) = pair?;
             energy.layer_costs_mut(j).copy_from_slice(&e);
             displacement.layer_costs_mut(j).copy_from_slice(&d);
             rejections.push(counts);
         }
-        Self { energy, displacement, rejections }
+        Some(Self { energy, displacement, rejections })
     }
+}
+
+/// What judging edges needs besides the solution space.
+#[derive(Debug, Clone, Copy)]
+pub struct EdgeContext<'a> {
+    /// The robot.
+    pub robot: &'a Robot,
+    /// Its dynamics.
+    pub dynamics: &'a Dynamics,
+    /// The given motion.
+    pub motion: &'a TargetMotion,
+    /// The tolerances.
+    pub tolerances: &'a Tolerances,
+    /// The planner's options.
+    pub options: &'a PlannerOptions,
 }
 
 #[cfg(test)]

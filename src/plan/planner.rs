@@ -4,7 +4,7 @@
 //! N_dis search that grows the discretisation until every tolerance holds.
 
 use super::checks::Verification;
-use super::edges::{EnergyGraph, RejectionCounts};
+use super::edges::{EdgeContext, EnergyGraph, RejectionCounts};
 use super::graph::GraphPath;
 use super::settings::{PlannerOptions, Tolerances};
 use super::solution_space::{SolutionSpace, SolutionSpaceError};
@@ -13,6 +13,9 @@ use super::trajectory::{JointSplines, JointTrajectory};
 use crate::model::dynamics::Dynamics;
 use crate::model::robot::Robot;
 use crate::model::target::TargetMotion;
+
+/// Whether an attempt of the N_dis search is no longer needed; once true it stays true.
+pub(super) type Abandon<'a> = dyn Fn() -> bool + Sync + 'a;
 
 /// Why no plan came out.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -183,15 +186,22 @@ impl<'a> Planner<'a> {
 
     /// Stage 2: every edge, evaluated once.
     pub fn graph(&self, space: &SolutionSpace) -> EnergyGraph {
-        EnergyGraph::build_threaded(
-            self.robot,
-            &self.dynamics,
-            self.motion,
-            &self.tolerances,
-            &self.options,
-            space,
-            self.threads,
-        )
+        match self.graph_unless(space, &|| false) {
+            Some(g) => g,
+            None => unreachable!("a graph that is never abandoned is always built"),
+        }
+    }
+
+    /// As [`Planner::graph`], given up once `abandon()` says so.
+    fn graph_unless(&self, space: &SolutionSpace, abandon: &Abandon<'_>) -> Option<EnergyGraph> {
+        let ctx = EdgeContext {
+            robot: self.robot,
+            dynamics: &self.dynamics,
+            motion: self.motion,
+            tolerances: &self.tolerances,
+            options: &self.options,
+        };
+        EnergyGraph::build_unless(&ctx, space, self.threads, abandon)
     }
 
     /// The fitted candidate of a graph path.
@@ -236,18 +246,43 @@ impl<'a> Planner<'a> {
         space: &SolutionSpace,
         paths: Vec<GraphPath>,
     ) -> Result<Vec<Candidate>, SplineError> {
+        match self.candidates_unless(space, paths, &|| false) {
+            Some(r) => r,
+            None => unreachable!("fits that are never abandoned always finish"),
+        }
+    }
+
+    /// As [`Planner::candidates`], given up (`None`) between work items once `abandon()`
+    /// says so.
+    fn candidates_unless(
+        &self,
+        space: &SolutionSpace,
+        paths: Vec<GraphPath>,
+        abandon: &Abandon<'_>,
+    ) -> Option<Result<Vec<Candidate>, SplineError>> {
         let splines =
-            paths.iter().map(|p| JointSplines::through(space, &p.nodes)).collect::<Result<Vec<_>, _>>()?;
+            match paths.iter().map(|p| JointSplines::through(space, &p.nodes)).collect::<Result<Vec<_>, _>>()
+            {
+                Ok(s) => s,
+                Err(e) => return Some(Err(e)),
+            };
         let n = self.options.n_traj.max(2);
         let ranges = super::par::chunks(n, self.threads, 128);
         let items: Vec<(usize, std::ops::Range<usize>)> =
             (0..splines.len()).flat_map(|i| ranges.iter().map(move |r| (i, r.clone()))).collect();
-        let mut parts = super::par::map_dynamic(items.len(), self.threads, |k| {
+        let parts = super::par::map_dynamic(items.len(), self.threads, |k| {
+            if abandon() {
+                return None;
+            }
             let (i, r) = &items[k];
-            splines[*i].sample_range(&self.dynamics, n, r.clone())
-        })
-        .into_iter();
-        Ok(paths
+            Some(splines[*i].sample_range(&self.dynamics, n, r.clone()))
+        });
+        if abandon() {
+            return None;
+        }
+        // Not abandoned: every item was computed (`abandon` stays true once it is).
+        let mut parts = parts.into_iter().flatten();
+        Some(Ok(paths
             .into_iter()
             .zip(&splines)
             .map(|(path, s)| Candidate {
@@ -255,7 +290,7 @@ impl<'a> Planner<'a> {
                 max_jerk_rad_s3: s.max_jerk(),
                 trajectory: JointTrajectory::joined(parts.by_ref().take(ranges.len()).collect()),
             })
-            .collect())
+            .collect()))
     }
 
     /// Everything of one N_dis but the baseline π_SL, which only the accepted attempt needs.
@@ -266,25 +301,28 @@ impl<'a> Planner<'a> {
         }
     }
 
-    /// As [`Planner::attempt`], abandoned (`None`) between its stages once `abandon()`
+    /// As [`Planner::attempt`], abandoned (`None`) within its stages once `abandon()`
     /// says so: the N_dis search stops an attempt it has started ahead when an earlier one
     /// is accepted.
     pub(super) fn attempt_unless(
         &self,
         n_dis: usize,
-        abandon: &dyn Fn() -> bool,
+        abandon: &Abandon<'_>,
     ) -> Option<Result<Attempt, PlanError>> {
-        let space = match self.solution_space(n_dis) {
+        let space = SolutionSpace::build_unless(
+            self.robot,
+            &self.dynamics,
+            self.motion,
+            self.t_p_s,
+            n_dis,
+            self.threads,
+            abandon,
+        )?;
+        let space = match space {
             Ok(s) => s,
             Err(e) => return Some(Err(e.into())),
         };
-        if abandon() {
-            return None;
-        }
-        let graph = self.graph(&space);
-        if abandon() {
-            return None;
-        }
+        let graph = self.graph_unless(&space, abandon)?;
         self.finish_attempt(n_dis, space, graph, abandon)
     }
 
@@ -294,7 +332,7 @@ impl<'a> Planner<'a> {
         n_dis: usize,
         space: SolutionSpace,
         graph: EnergyGraph,
-        abandon: &dyn Fn() -> bool,
+        abandon: &Abandon<'_>,
     ) -> Option<Result<Attempt, PlanError>> {
         let disconnected = |d: super::graph::Disconnected| disconnected(n_dis, &space, &graph, d);
         let paths =
@@ -302,22 +340,20 @@ impl<'a> Planner<'a> {
                 Ok(p) => p,
                 Err(d) => return Some(Err(disconnected(d))),
             };
-        let alternatives = match self.candidates(&space, paths) {
+        let alternatives = match self.candidates_unless(&space, paths, abandon)? {
             Ok(a) => a,
             Err(e) => return Some(Err(e.into())),
         };
-        if abandon() {
-            return None;
-        }
         let chosen = self.choose(&alternatives);
-        let verification = super::checks::verify_threaded(
+        let verification = super::checks::verify_unless(
             self.robot,
             &self.dynamics,
             self.motion,
             &self.tolerances,
             &alternatives[chosen].trajectory,
             self.threads,
-        );
+            abandon,
+        )?;
         Some(Ok(Attempt { n_dis, space, graph, alternatives, chosen, verification }))
     }
 

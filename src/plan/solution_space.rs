@@ -247,23 +247,51 @@ impl SolutionSpace {
         n_dis: usize,
         threads: usize,
     ) -> Result<Self, SolutionSpaceError> {
+        match Self::build_unless(robot, dynamics, motion, t_p_s, n_dis, threads, &|| false) {
+            Some(r) => r,
+            None => unreachable!("a build that is never abandoned always finishes"),
+        }
+    }
+
+    /// As [`SolutionSpace::build_threaded`], given up (`None`) between layers once
+    /// `abandon()` says so (it must stay true once it is): the N_dis search stops an
+    /// attempt it no longer needs without waiting for the stage to end.
+    pub fn build_unless(
+        robot: &Robot,
+        dynamics: &Dynamics,
+        motion: &TargetMotion,
+        t_p_s: f64,
+        n_dis: usize,
+        threads: usize,
+        abandon: &(dyn Fn() -> bool + Sync),
+    ) -> Option<Result<Self, SolutionSpaceError>> {
         if n_dis < 2 {
-            return Err(SolutionSpaceError::TooFewPoints(n_dis));
+            return Some(Err(SolutionSpaceError::TooFewPoints(n_dis)));
         }
         let chunks = super::par::map_chunks(n_dis, threads, 8, |range| {
             let mut sc = Scratch::new();
             let mut layers = Vec::with_capacity(range.len());
             for j in range {
+                if abandon() {
+                    // Incomplete, and thrown away below.
+                    break;
+                }
                 // A chunk stops at its first error, as the sequential loop would.
                 layers.push(build_layer(robot, dynamics, motion, t_p_s, n_dis, j, &mut sc)?);
             }
             Ok(layers)
         });
+        if abandon() {
+            return None;
+        }
         let mut layers = Vec::with_capacity(n_dis);
         for chunk in chunks {
-            layers.extend(chunk?);
+            match chunk {
+                Ok(c) => layers.extend(c),
+                Err(e) => return Some(Err(e)),
+            }
         }
-        Ok(Self { layers })
+        Some(Ok(Self { layers }))
     }
 
     /// N_dis.
