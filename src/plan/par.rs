@@ -11,8 +11,11 @@ use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The planner's default thread count: the machine's parallelism, at most [`MAX_THREADS`].
+/// Asked once per process: `available_parallelism` reads the cgroup's CPU quota files
+/// each time, and `orbitrig plan` asks at every parallel stage of the plan file.
 pub fn default_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get()).min(MAX_THREADS)
+    static THREADS: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *THREADS.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()).min(MAX_THREADS))
 }
 
 /// More threads than this only add spawn cost at the planner's problem sizes.
