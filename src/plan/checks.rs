@@ -95,6 +95,11 @@ impl Verification {
     }
 }
 
+/// The planned (from the joint motion) and the given (from the target motion) F/T wrench
+/// at one sample, sensor frame: planned force (N), planned torque (N m), given force,
+/// given torque — the two sides of Eq. 9's γ_M check, as the plan file records them.
+pub type WrenchRow = [[f64; 3]; 4];
+
 /// The worst joint-limit excess per slot (joint × kind): (t, value, limit).
 type Worst = [Option<(f64, f64, f64)>; 4 * N_JOINTS];
 
@@ -104,6 +109,8 @@ struct Partial {
     /// Per error kind and axis: whether a NaN was seen (it pins the maximum at +∞).
     nan: [[bool; 3]; 4],
     worst: Worst,
+    /// Each sample's wrenches, in order, when they are kept.
+    rows: Vec<WrenchRow>,
 }
 
 impl Partial {
@@ -131,6 +138,7 @@ impl Partial {
                 self.nan[c][k] |= later.nan[c][k];
             }
         }
+        self.rows.extend(later.rows);
         for (a, b) in self.worst.iter_mut().zip(later.worst) {
             if let Some((t, v, l)) = b
                 && a.is_none_or(|(_, va, la)| v - l > va - la)
@@ -153,14 +161,17 @@ pub fn verify(
     verify_threaded(robot, dynamics, motion, tolerances, trajectory, 1)
 }
 
-/// The samples `range` of `trajectory` checked in one pass.
+/// The samples `range` of `trajectory` checked in one pass; each sample's wrenches are
+/// kept if `keep_rows`.
 fn verify_range(
     robot: &Robot,
     dynamics: &Dynamics,
     motion: &TargetMotion,
     trajectory: &JointTrajectory,
     range: std::ops::Range<usize>,
+    keep_rows: bool,
 ) -> Partial {
+    let mut rows = Vec::with_capacity(if keep_rows { range.len() } else { 0 });
     let r_c = robot.r_c_m();
     let mut e = MotionErrors::default();
     let mut nan = [[false; 3]; 4];
@@ -205,11 +216,15 @@ fn verify_range(
             &given.omega_rad_s,
             &given.alpha_rad_s2,
         );
+        if keep_rows {
+            let v = |x: &Vector3<f64>| [x.x, x.y, x.z];
+            rows.push([v(&planned.force_n), v(&planned.torque_nm), v(&want.force_n), v(&want.torque_nm)]);
+        }
         let we = WrenchError::between(&planned, &want);
         update(2, &mut e.force_n, &we.abs_force_n, t);
         update(3, &mut e.torque_nm, &we.abs_torque_nm, t);
     }
-    Partial { errors: e, nan, worst }
+    Partial { errors: e, nan, worst, rows }
 }
 
 /// As [`verify`], the samples checked on up to `threads` threads in contiguous runs merged
@@ -243,6 +258,35 @@ pub fn verify_unless(
     threads: usize,
     abandon: &(dyn Fn() -> bool + Sync),
 ) -> Option<Verification> {
+    verify_pieces(robot, dynamics, motion, tolerances, trajectory, threads, false, abandon).map(|(v, _)| v)
+}
+
+/// As [`verify_unless`], with the planned and given wrench of every sample as the checks
+/// computed them (what the plan file records for an accepted trajectory).
+pub fn verify_keeping_wrench_unless(
+    robot: &Robot,
+    dynamics: &Dynamics,
+    motion: &TargetMotion,
+    tolerances: &Tolerances,
+    trajectory: &JointTrajectory,
+    threads: usize,
+    abandon: &(dyn Fn() -> bool + Sync),
+) -> Option<(Verification, Vec<WrenchRow>)> {
+    verify_pieces(robot, dynamics, motion, tolerances, trajectory, threads, true, abandon)
+}
+
+/// The checks of [`verify_unless`], each sample's wrenches kept if `keep_rows`.
+#[allow(clippy::too_many_arguments)]
+fn verify_pieces(
+    robot: &Robot,
+    dynamics: &Dynamics,
+    motion: &TargetMotion,
+    tolerances: &Tolerances,
+    trajectory: &JointTrajectory,
+    threads: usize,
+    keep_rows: bool,
+    abandon: &(dyn Fn() -> bool + Sync),
+) -> Option<(Verification, Vec<WrenchRow>)> {
     let parts = super::par::map_chunks(trajectory.t_s.len(), threads, 64, |r| {
         let pieces = r.clone().step_by(ABANDON_EVERY).map(|a| a..(a + ABANDON_EVERY).min(r.end));
         let mut merged: Option<Partial> = None;
@@ -250,7 +294,7 @@ pub fn verify_unless(
             if abandon() {
                 return None;
             }
-            let p = verify_range(robot, dynamics, motion, trajectory, piece);
+            let p = verify_range(robot, dynamics, motion, trajectory, piece, keep_rows);
             merged = Some(match merged {
                 Some(m) => m.then(p),
                 None => p,
@@ -261,8 +305,9 @@ pub fn verify_unless(
     if abandon() {
         return None;
     }
-    let Some(Partial { errors: e, worst, .. }) = parts.into_iter().flatten().reduce(Partial::then) else {
-        return Some(Verification::default());
+    let Some(Partial { errors: e, worst, rows, .. }) = parts.into_iter().flatten().reduce(Partial::then)
+    else {
+        return Some((Verification::default(), Vec::new()));
     };
     let name = |slot: usize| {
         let i = slot % N_JOINTS + 1;
@@ -299,5 +344,5 @@ pub fn verify_unless(
             }
         }
     }
-    Some(Verification { errors: e, violations })
+    Some((Verification { errors: e, violations }, rows))
 }

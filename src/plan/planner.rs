@@ -3,7 +3,7 @@
 //! the checks of Eq. 9; the shortest-displacement baseline π_SL on the same graph; and the
 //! N_dis search that grows the discretisation until every tolerance holds.
 
-use super::checks::Verification;
+use super::checks::{Verification, WrenchRow};
 use super::edges::{EdgeContext, EnergyGraph, RejectionCounts};
 use super::graph::GraphPath;
 use super::settings::{PlannerOptions, Tolerances};
@@ -74,6 +74,10 @@ pub struct PlanAtNdis {
     pub baseline_sl: Candidate,
     /// The checks of π_Opt.
     pub verification: Verification,
+    /// The planned and given F/T wrench at every sample of π_Opt as its checks computed
+    /// them, kept when they passed (the accepted attempt of the search); `None`: not kept,
+    /// compute them from the trajectory.
+    pub wrench_rows: Option<Vec<WrenchRow>>,
 }
 
 impl PlanAtNdis {
@@ -92,6 +96,8 @@ pub(super) struct Attempt {
     chosen: usize,
     /// The checks of π_Opt.
     pub(super) verification: Verification,
+    /// Their wrench rows, if they passed.
+    wrench_rows: Option<Vec<WrenchRow>>,
 }
 
 /// The error of a disconnected graph, with the rejections that cut it.
@@ -345,7 +351,7 @@ impl<'a> Planner<'a> {
             Err(e) => return Some(Err(e.into())),
         };
         let chosen = self.choose(&alternatives);
-        let verification = super::checks::verify_unless(
+        let (verification, rows) = super::checks::verify_keeping_wrench_unless(
             self.robot,
             &self.dynamics,
             self.motion,
@@ -354,17 +360,20 @@ impl<'a> Planner<'a> {
             self.threads,
             abandon,
         )?;
-        Some(Ok(Attempt { n_dis, space, graph, alternatives, chosen, verification }))
+        // Only an accepted attempt's plan file needs them; a rejected one's are freed here,
+        // for the next attempt to reuse.
+        let wrench_rows = verification.ok().then_some(rows);
+        Some(Ok(Attempt { n_dis, space, graph, alternatives, chosen, verification, wrench_rows }))
     }
 
     /// The attempt with its baseline π_SL. The displacement graph has the same edges as the
     /// energy graph and the fit the same knot times, so this fails only where the attempt
     /// itself would have.
     pub(super) fn complete(&self, a: Attempt) -> Result<PlanAtNdis, PlanError> {
-        let Attempt { n_dis, space, graph, alternatives, chosen, verification } = a;
+        let Attempt { n_dis, space, graph, alternatives, chosen, verification, wrench_rows } = a;
         let sl = graph.displacement.shortest_path().map_err(|d| disconnected(n_dis, &space, &graph, d))?;
         let baseline_sl = self.candidates(&space, vec![sl])?.remove(0);
-        Ok(PlanAtNdis { n_dis, space, graph, alternatives, chosen, baseline_sl, verification })
+        Ok(PlanAtNdis { n_dis, space, graph, alternatives, chosen, baseline_sl, verification, wrench_rows })
     }
 
     /// The N_dis values the search of Fig. 6 may try, in order.

@@ -163,22 +163,18 @@ fn trajectory_and_wrench(
     robot: &Robot,
 ) -> (TrajectoryRecord, WrenchRecord) {
     let tr = &plan.optimal().trajectory;
-    let dynamics = Dynamics::new(robot);
     let n = tr.t_s.len();
-    // Each sample's wrenches depend on that sample only: computed on the planner's threads,
-    // in order.
-    let rows = crate::plan::par::map_indexed(n, crate::plan::par::default_threads(), |k| {
-        let planned = dynamics.wrench_from_joints(&tr.q_rad[k], &tr.qd_rad_s[k], &tr.qdd_rad_s2[k]);
-        let g = scenario.motion.sample(tr.t_s[k]);
-        let given = wrench_from_motion(
-            robot,
-            &g.pose.rotation,
-            &g.acceleration_m_s2,
-            &g.omega_rad_s,
-            &g.alpha_rad_s2,
-        );
-        [arr3(&planned.force_n), arr3(&planned.torque_nm), arr3(&given.force_n), arr3(&given.torque_nm)]
-    });
+    // The checks of an accepted plan kept each sample's wrenches (the same calls on the
+    // same samples); otherwise each depends on its sample only: computed on the planner's
+    // threads, in order.
+    let computed;
+    let rows: &[crate::plan::checks::WrenchRow] = match &plan.wrench_rows {
+        Some(rows) if rows.len() == n => rows,
+        _ => {
+            computed = wrench_rows(tr, &Dynamics::new(robot), scenario, robot);
+            &computed
+        }
+    };
     let column = |i: usize| rows.iter().map(|r| r[i]).collect::<Vec<_>>();
     let w = WrenchRecord {
         planned_force_n: column(0),
@@ -197,6 +193,27 @@ fn trajectory_and_wrench(
         power_w: tr.power_w.clone(),
     };
     (t, w)
+}
+
+/// The planned and given wrench at every sample of `tr` (on the planner's threads, in order).
+fn wrench_rows(
+    tr: &crate::plan::trajectory::JointTrajectory,
+    dynamics: &Dynamics,
+    scenario: &Scenario,
+    robot: &Robot,
+) -> Vec<crate::plan::checks::WrenchRow> {
+    crate::plan::par::map_indexed(tr.t_s.len(), crate::plan::par::default_threads(), |k| {
+        let planned = dynamics.wrench_from_joints(&tr.q_rad[k], &tr.qd_rad_s[k], &tr.qdd_rad_s2[k]);
+        let g = scenario.motion.sample(tr.t_s[k]);
+        let given = wrench_from_motion(
+            robot,
+            &g.pose.rotation,
+            &g.acceleration_m_s2,
+            &g.omega_rad_s,
+            &g.alpha_rad_s2,
+        );
+        [arr3(&planned.force_n), arr3(&planned.torque_nm), arr3(&given.force_n), arr3(&given.torque_nm)]
+    })
 }
 
 /// The plan file of `outcome`, checksummed. Fails only if a number is not finite (a plan

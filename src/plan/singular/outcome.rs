@@ -220,7 +220,16 @@ pub fn plan_whole_motion(
     let sl = GraphPath { cost: graph.energy.path_cost(&sl.nodes), nodes: sl.nodes };
     let baseline_sl = planner.candidate(&space, sl).map_err(PlanError::from)?;
     let verification = verify(robot, dynamics, motion, &planner.tolerances, &alternatives[0].trajectory);
-    let plan = PlanAtNdis { n_dis: n, space, graph, alternatives, chosen: 0, baseline_sl, verification };
+    let plan = PlanAtNdis {
+        n_dis: n,
+        space,
+        graph,
+        alternatives,
+        chosen: 0,
+        baseline_sl,
+        verification,
+        wrench_rows: None,
+    };
     let t = &model.stretch.t_s;
     let summary = SingularSummary {
         case: SingularCase::WholeMotion,
@@ -355,7 +364,16 @@ pub fn resplit_stretches(
     let baseline_sl = planner.candidate(&space, sl).map_err(PlanError::from)?;
     summary.optimal_split_used = true;
     summary.alternatives.push("π_Opt's singular stretch re-split by method 1".to_string());
-    let plan = PlanAtNdis { n_dis, space, graph, alternatives, chosen, baseline_sl, verification: v };
+    let plan = PlanAtNdis {
+        n_dis,
+        space,
+        graph,
+        alternatives,
+        chosen,
+        baseline_sl,
+        verification: v,
+        wrench_rows: None,
+    };
     let mut sweep = sweep;
     if let Some(last) = sweep.iter_mut().rev().find(|(n, _)| *n == n_dis) {
         last.1 = Ok(plan.verification.clone());
