@@ -3,8 +3,8 @@
 //! the checks of Eq. 9; the shortest-displacement baseline π_SL on the same graph; and the
 //! N_dis search that grows the discretisation until every tolerance holds.
 
-use super::checks::Verification;
-use super::edges::{EnergyGraph, RejectionCounts};
+use super::checks::{Verification, WrenchRow};
+use super::edges::{EdgeContext, EnergyGraph, RejectionCounts};
 use super::graph::GraphPath;
 use super::settings::{PlannerOptions, Tolerances};
 use super::solution_space::{SolutionSpace, SolutionSpaceError};
@@ -13,6 +13,9 @@ use super::trajectory::{JointSplines, JointTrajectory};
 use crate::model::dynamics::Dynamics;
 use crate::model::robot::Robot;
 use crate::model::target::TargetMotion;
+
+/// Whether an attempt of the N_dis search is no longer needed; once true it stays true.
+pub(super) type Abandon<'a> = dyn Fn() -> bool + Sync + 'a;
 
 /// Why no plan came out.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -71,6 +74,10 @@ pub struct PlanAtNdis {
     pub baseline_sl: Candidate,
     /// The checks of π_Opt.
     pub verification: Verification,
+    /// The planned and given F/T wrench at every sample of π_Opt as its checks computed
+    /// them, kept when they passed (the accepted attempt of the search); `None`: not kept,
+    /// compute them from the trajectory.
+    pub wrench_rows: Option<Vec<WrenchRow>>,
 }
 
 impl PlanAtNdis {
@@ -89,6 +96,8 @@ pub(super) struct Attempt {
     chosen: usize,
     /// The checks of π_Opt.
     pub(super) verification: Verification,
+    /// Their wrench rows, if they passed.
+    wrench_rows: Option<Vec<WrenchRow>>,
 }
 
 /// The error of a disconnected graph, with the rejections that cut it.
@@ -183,15 +192,22 @@ impl<'a> Planner<'a> {
 
     /// Stage 2: every edge, evaluated once.
     pub fn graph(&self, space: &SolutionSpace) -> EnergyGraph {
-        EnergyGraph::build_threaded(
-            self.robot,
-            &self.dynamics,
-            self.motion,
-            &self.tolerances,
-            &self.options,
-            space,
-            self.threads,
-        )
+        match self.graph_unless(space, &|| false) {
+            Some(g) => g,
+            None => unreachable!("a graph that is never abandoned is always built"),
+        }
+    }
+
+    /// As [`Planner::graph`], given up once `abandon()` says so.
+    fn graph_unless(&self, space: &SolutionSpace, abandon: &Abandon<'_>) -> Option<EnergyGraph> {
+        let ctx = EdgeContext {
+            robot: self.robot,
+            dynamics: &self.dynamics,
+            motion: self.motion,
+            tolerances: &self.tolerances,
+            options: &self.options,
+        };
+        EnergyGraph::build_unless(&ctx, space, self.threads, abandon)
     }
 
     /// The fitted candidate of a graph path.
@@ -236,18 +252,43 @@ impl<'a> Planner<'a> {
         space: &SolutionSpace,
         paths: Vec<GraphPath>,
     ) -> Result<Vec<Candidate>, SplineError> {
+        match self.candidates_unless(space, paths, &|| false) {
+            Some(r) => r,
+            None => unreachable!("fits that are never abandoned always finish"),
+        }
+    }
+
+    /// As [`Planner::candidates`], given up (`None`) between work items once `abandon()`
+    /// says so.
+    fn candidates_unless(
+        &self,
+        space: &SolutionSpace,
+        paths: Vec<GraphPath>,
+        abandon: &Abandon<'_>,
+    ) -> Option<Result<Vec<Candidate>, SplineError>> {
         let splines =
-            paths.iter().map(|p| JointSplines::through(space, &p.nodes)).collect::<Result<Vec<_>, _>>()?;
+            match paths.iter().map(|p| JointSplines::through(space, &p.nodes)).collect::<Result<Vec<_>, _>>()
+            {
+                Ok(s) => s,
+                Err(e) => return Some(Err(e)),
+            };
         let n = self.options.n_traj.max(2);
         let ranges = super::par::chunks(n, self.threads, 128);
         let items: Vec<(usize, std::ops::Range<usize>)> =
             (0..splines.len()).flat_map(|i| ranges.iter().map(move |r| (i, r.clone()))).collect();
-        let mut parts = super::par::map_dynamic(items.len(), self.threads, |k| {
+        let parts = super::par::map_dynamic(items.len(), self.threads, |k| {
+            if abandon() {
+                return None;
+            }
             let (i, r) = &items[k];
-            splines[*i].sample_range(&self.dynamics, n, r.clone())
-        })
-        .into_iter();
-        Ok(paths
+            Some(splines[*i].sample_range(&self.dynamics, n, r.clone()))
+        });
+        if abandon() {
+            return None;
+        }
+        // Not abandoned: every item was computed (`abandon` stays true once it is).
+        let mut parts = parts.into_iter().flatten();
+        Some(Ok(paths
             .into_iter()
             .zip(&splines)
             .map(|(path, s)| Candidate {
@@ -255,7 +296,7 @@ impl<'a> Planner<'a> {
                 max_jerk_rad_s3: s.max_jerk(),
                 trajectory: JointTrajectory::joined(parts.by_ref().take(ranges.len()).collect()),
             })
-            .collect())
+            .collect()))
     }
 
     /// Everything of one N_dis but the baseline π_SL, which only the accepted attempt needs.
@@ -266,25 +307,28 @@ impl<'a> Planner<'a> {
         }
     }
 
-    /// As [`Planner::attempt`], abandoned (`None`) between its stages once `abandon()`
+    /// As [`Planner::attempt`], abandoned (`None`) within its stages once `abandon()`
     /// says so: the N_dis search stops an attempt it has started ahead when an earlier one
     /// is accepted.
     pub(super) fn attempt_unless(
         &self,
         n_dis: usize,
-        abandon: &dyn Fn() -> bool,
+        abandon: &Abandon<'_>,
     ) -> Option<Result<Attempt, PlanError>> {
-        let space = match self.solution_space(n_dis) {
+        let space = SolutionSpace::build_unless(
+            self.robot,
+            &self.dynamics,
+            self.motion,
+            self.t_p_s,
+            n_dis,
+            self.threads,
+            abandon,
+        )?;
+        let space = match space {
             Ok(s) => s,
             Err(e) => return Some(Err(e.into())),
         };
-        if abandon() {
-            return None;
-        }
-        let graph = self.graph(&space);
-        if abandon() {
-            return None;
-        }
+        let graph = self.graph_unless(&space, abandon)?;
         self.finish_attempt(n_dis, space, graph, abandon)
     }
 
@@ -294,7 +338,7 @@ impl<'a> Planner<'a> {
         n_dis: usize,
         space: SolutionSpace,
         graph: EnergyGraph,
-        abandon: &dyn Fn() -> bool,
+        abandon: &Abandon<'_>,
     ) -> Option<Result<Attempt, PlanError>> {
         let disconnected = |d: super::graph::Disconnected| disconnected(n_dis, &space, &graph, d);
         let paths =
@@ -302,33 +346,34 @@ impl<'a> Planner<'a> {
                 Ok(p) => p,
                 Err(d) => return Some(Err(disconnected(d))),
             };
-        let alternatives = match self.candidates(&space, paths) {
+        let alternatives = match self.candidates_unless(&space, paths, abandon)? {
             Ok(a) => a,
             Err(e) => return Some(Err(e.into())),
         };
-        if abandon() {
-            return None;
-        }
         let chosen = self.choose(&alternatives);
-        let verification = super::checks::verify_threaded(
+        let (verification, rows) = super::checks::verify_keeping_wrench_unless(
             self.robot,
             &self.dynamics,
             self.motion,
             &self.tolerances,
             &alternatives[chosen].trajectory,
             self.threads,
-        );
-        Some(Ok(Attempt { n_dis, space, graph, alternatives, chosen, verification }))
+            abandon,
+        )?;
+        // Only an accepted attempt's plan file needs them; a rejected one's are freed here,
+        // for the next attempt to reuse.
+        let wrench_rows = verification.ok().then_some(rows);
+        Some(Ok(Attempt { n_dis, space, graph, alternatives, chosen, verification, wrench_rows }))
     }
 
     /// The attempt with its baseline π_SL. The displacement graph has the same edges as the
     /// energy graph and the fit the same knot times, so this fails only where the attempt
     /// itself would have.
     pub(super) fn complete(&self, a: Attempt) -> Result<PlanAtNdis, PlanError> {
-        let Attempt { n_dis, space, graph, alternatives, chosen, verification } = a;
+        let Attempt { n_dis, space, graph, alternatives, chosen, verification, wrench_rows } = a;
         let sl = graph.displacement.shortest_path().map_err(|d| disconnected(n_dis, &space, &graph, d))?;
         let baseline_sl = self.candidates(&space, vec![sl])?.remove(0);
-        Ok(PlanAtNdis { n_dis, space, graph, alternatives, chosen, baseline_sl, verification })
+        Ok(PlanAtNdis { n_dis, space, graph, alternatives, chosen, baseline_sl, verification, wrench_rows })
     }
 
     /// The N_dis values the search of Fig. 6 may try, in order.
