@@ -11,8 +11,8 @@ use orbitrig_ipc::{ServoMode, bridge_link};
 
 use super::SERIAL;
 use super::runtime_support::{
-    Disturbed, FAULT_DT, bridge_report, check_stream_dt, ctl_until, daemon, fault_bridge, fault_config,
-    orbitrig, prefix, robot, undisturbed, wait_clean, wait_status,
+    Disturbed, FAULT_DT, bridge_report, check_stream_dt, ctl_until, daemon_bare, fault_bridge, fault_config,
+    orbitrig, prefix, robot, short_example1, undisturbed, wait_clean, wait_status,
 };
 
 const HANG: std::time::Duration = std::time::Duration::from_secs(120);
@@ -27,7 +27,8 @@ const HOLDING: u32 = ServoMode::Holding as u32;
 #[test]
 fn a_disabled_or_faulted_bridge_stops_the_replay_at_once_and_resume_finishes_the_plan() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    // Once per kind (each replays Example 1 to its end, about a minute here).
+    // Once per kind, each replaying Example 1's motion cut to 15 s to its end (the fault
+    // comes 4.8 s in).
     for fault in ["drives-off", "fault"] {
         undisturbed(fault, || disabled_once(0, fault));
     }
@@ -39,7 +40,8 @@ fn disabled_once(i: usize, fault: &str) -> Result<(), Disturbed> {
     let cfg = fault_config(fault, &[]);
     let at = 1200u64;
     let br = fault_bridge(&p, &rec, &["--fault", &format!("{fault}:{at}:500")]);
-    let mut d = daemon(&p, &cfg, &[]);
+    let scenario = short_example1(fault, 15.0);
+    let mut d = daemon_bare(&p, &cfg, &["--plan", &scenario.to_string_lossy(), "--start"]);
     let is_off = |flags: u32| if fault == "fault" { flags & FAULT != 0 } else { flags & ENABLED == 0 };
     let st = wait_clean(&p, &mut d, HANG, 0, |s| s.bridge_disabled_stops >= 1 && s.state == HOLDING)?;
     assert_eq!(st.bridge_disabled_stops, 1, "{st:?}");
@@ -101,5 +103,6 @@ fn disabled_once(i: usize, fault: &str) -> Result<(), Disturbed> {
     );
     let _ = std::fs::remove_file(&rec);
     let _ = std::fs::remove_file(&cfg);
+    let _ = std::fs::remove_file(&scenario);
     Ok(())
 }

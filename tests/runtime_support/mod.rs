@@ -84,6 +84,21 @@ pub fn daemon(prefix: &str, config: &Path, extra: &[&str]) -> Guard {
     daemon_bare(prefix, config, &args)
 }
 
+/// Example 1 with its motion time cut to `t_p_s` (the same target motion, a shorter replay),
+/// in a temp dir: for tests whose point is a fault and a resume, not the whole minute.
+pub fn short_example1(tag: &str, t_p_s: f64) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("config/scenarios/example1.toml")).unwrap();
+    let robot = root().join("config/robots/kr60.toml");
+    let robot_line = "robot = \"../robots/kr60.toml\"";
+    assert!(text.contains(robot_line) && text.contains("t_p_s = 60.0"), "example1.toml changed");
+    let text = text
+        .replace(robot_line, &format!("robot = {:?}", robot.display().to_string()))
+        .replace("t_p_s = 60.0", &format!("t_p_s = {t_p_s:?}"));
+    let path = std::env::temp_dir().join(format!("orbitrig-{}-{tag}-scenario.toml", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 /// `orbitrig serve` with only `extra` arguments.
 pub fn daemon_bare(prefix: &str, config: &Path, extra: &[&str]) -> Guard {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_orbitrig"));
