@@ -230,3 +230,23 @@ fn the_fitted_trajectories_of_all_three_methods_meet_every_tolerance() {
         assert!((r.energy_j - d.energy_j).abs() < 1e-3 * d.energy_j, "{} vs {}", r.energy_j, d.energy_j);
     }
 }
+
+/// The whole singular plan is the same on one thread as on several: the GA scores on the
+/// planner's threads (one: everything on the caller's), methods 1 and 2 beside it.
+#[test]
+fn the_singular_plan_is_the_same_for_any_thread_count() {
+    let (s, robot, _dynamics, _model, mut settings) = singular_support::example2();
+    settings.ga.generations = 60;
+    let plan = |threads: usize| {
+        let mut planner = orbitrig::plan::Planner::new(&robot, &s.motion, s.t_p_s, s.tolerances, s.planner);
+        planner.threads = threads;
+        orbitrig::plan::singular::outcome::plan_whole_motion(&planner, s.planner.n_dis_start, &settings)
+            .unwrap()
+            .expect("example 2 is wrist-singular throughout")
+    };
+    let one = plan(1);
+    assert_eq!(one.summary.decoupling.len(), 3, "{:?}", one.summary.decoupling);
+    for threads in [2, 3] {
+        assert_eq!(plan(threads), one, "{threads} threads");
+    }
+}

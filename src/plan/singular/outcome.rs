@@ -18,7 +18,7 @@
 use super::SingularSettings;
 use super::decouple::{DecoupleError, Decoupled};
 use super::fit::{ContinuousError, continuous_model_at, decoupled_space};
-use super::genetic::genetic;
+use super::genetic::genetic_threaded;
 use super::global::{GlobalError, global_optimum};
 use super::linear::linear_sweep;
 use super::mixed::{MixedError, branch_words, merge, report, restricted};
@@ -148,19 +148,26 @@ pub fn plan_whole_motion(
     else {
         return Ok(None);
     };
-    // The three methods are independent pure functions of the model: methods 1 and 2 run
-    // beside the GA (which keeps every core busy only while it scores a generation, not
-    // while it breeds the next), with the same results as one after the other.
-    let (ga, (global, linear)) = std::thread::scope(|scope| {
-        let others = scope.spawn(|| {
-            (
-                global_optimum(&model, settings.sigma_range, &settings.dp_levels),
-                linear_sweep(&model, settings.lambda_cap, settings.lambda_step),
-            )
-        });
-        let ga = genetic(&model, &settings.ga);
-        (ga, others.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-    });
+    // The three methods are independent pure functions of the model: with more than one
+    // thread, methods 1 and 2 run beside the GA (which keeps every core busy only while it
+    // scores a generation, not while it breeds the next), with the same results as one
+    // after the other; the GA scores on the planner's threads.
+    let others = || {
+        (
+            global_optimum(&model, settings.sigma_range, &settings.dp_levels),
+            linear_sweep(&model, settings.lambda_cap, settings.lambda_step),
+        )
+    };
+    let threads = planner.threads.max(1);
+    let (ga, (global, linear)) = if threads == 1 {
+        (genetic_threaded(&model, &settings.ga, 1), others())
+    } else {
+        std::thread::scope(|scope| {
+            let others = scope.spawn(others);
+            let ga = genetic_threaded(&model, &settings.ga, threads);
+            (ga, others.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+        })
+    };
     let global = global?;
     let mut rows = vec![DecouplingRow {
         method: "global optimization (DP, method 1)".into(),
