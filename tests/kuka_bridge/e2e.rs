@@ -63,7 +63,9 @@ fn replay_once() -> Result<(), Disturbed> {
         .collect();
     ratios.sort_by(f64::total_cmp);
     let n = ratios.len();
-    assert!(n > 14_000, "states compared with the plan: {n}");
+    // One state per RSI cycle, ~15 000; a stalled daemon compares only the newest of the
+    // states it drains in a cycle, and a stalled bridge answers only the newest datagram.
+    assert!(n > 10_000, "states compared with the plan: {n}");
     let (median, p90) = (ratios[n / 2], ratios[n * 9 / 10]);
     eprintln!(
         "Eq. 9 on the simulated F/T: {} of {n} states beyond gamma_M (the daemon's count {}), error/gamma_M \
