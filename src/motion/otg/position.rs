@@ -148,15 +148,18 @@ pub fn build_refined(
 }
 
 /// `build_refined` into `prof` (unknowns `(x, y, two)`); false when no valid profile results.
+/// Generic over `make` so that step 2's cruise search (one build per DOF, from a concrete
+/// closure) gets its phases inlined instead of an indirect call returning 120 bytes; step 1's
+/// families still pass `&dyn Fn` (one instance for all of them).
 #[allow(clippy::too_many_arguments)]
-pub fn build_refined_into(
+pub fn build_refined_into<F: Fn(f64, f64) -> Phases + ?Sized>(
     start: State,
     target: State,
     lim: &DofLimits,
     (x, y, two): (f64, f64, bool),
     polish: bool,
     x_scale: f64,
-    make: &dyn Fn(f64, f64) -> Phases,
+    make: &F,
     prof: &mut Profile,
 ) -> bool {
     let ph = make(x, y);

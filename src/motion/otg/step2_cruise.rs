@@ -74,7 +74,9 @@ impl Halves {
 
     /// g(u): final position error of the profile with cruise velocity u, and its cruise time.
     /// The phases of `phases` integrated in closed form, with the jerk's reciprocals taken
-    /// once (`Speed`): g is evaluated ~8 times per step-2 call, the profile built once.
+    /// once (`Speed`): g is evaluated ~6.5 times per step-2 call, the profile built once.
+    /// Inlined into the scan and the regula falsi: a call cost ~15 instructions of ~130.
+    #[inline(always)]
     fn g(&self, k: &Speed, u: f64, t_s: f64, dp: f64) -> (f64, f64) {
         let (j1, j2) = (self.s1 * self.j, self.s2 * self.j);
         let amax2 = self.a_max * self.a_max;
