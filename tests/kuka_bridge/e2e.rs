@@ -6,8 +6,53 @@
 
 use std::time::Duration;
 
-use crate::runtime_support::{Disturbed, undisturbed};
+use orbitrig::config::scenario::load_scenario;
+use orbitrig::motion::interpolate::CubicTrack;
+use orbitrig::plan::Planner;
+
+use crate::runtime_support::{Disturbed, robot, root, undisturbed};
 use crate::support::*;
+
+/// The trajectory the daemon replays (it plans the same scenario; planning is
+/// deterministic) and the interpolation tolerance h³ · max|jerk| of its cubic fit
+/// (`motion::interpolate`'s tests; `tests/runtime/processes.rs` holds the mock to it).
+fn replayed_trajectory() -> (CubicTrack<6>, f64) {
+    let robot = robot();
+    let s = load_scenario(&root().join("config/scenarios/example1.toml")).unwrap();
+    let outcome = Planner::new(&robot, &s.motion, s.t_p_s, s.tolerances, s.planner).plan().unwrap();
+    let best = outcome.plan.optimal();
+    let tr = &best.trajectory;
+    let arr = |v: &orbitrig::model::robot::JointVector| -> [f64; 6] { core::array::from_fn(|i| v[i]) };
+    let track = CubicTrack::new(
+        tr.t_s.clone(),
+        tr.q_rad.iter().map(arr).collect(),
+        tr.qd_rad_s.iter().map(arr).collect(),
+    )
+    .unwrap();
+    let h = tr.t_s[1] - tr.t_s[0];
+    (track, h.powi(3) * best.max_jerk_rad_s3)
+}
+
+/// How far the measured q is from the replayed path: the smallest largest-joint distance
+/// to the trajectory over plan times from 50 ms before the setpoint the state names (the
+/// robot's following delay and the bridge's jitter buffer) to 10 ms after it.
+fn distance_to_path_rad(track: &mut CubicTrack<6>, q: &[f64; 6], named_plan_t_s: f64) -> f64 {
+    let mut d = |t: f64| {
+        let s = track.sample(t);
+        (0..6).map(|i| (q[i] - s.q_rad[i]).abs()).fold(0.0, f64::max)
+    };
+    let (lo, hi) = (named_plan_t_s - 0.05, named_plan_t_s + 0.01);
+    let best = (0..=60).map(|k| lo + k as f64 * 1e-3).min_by(|&a, &b| d(a).total_cmp(&d(b))).unwrap();
+    // Golden-section search within a millisecond of the best grid point (the distance is
+    // unimodal there: the robot moves at most ~1 mrad per ms).
+    let (mut a, mut b) = ((best - 1e-3).max(lo), (best + 1e-3).min(hi));
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..40 {
+        let (c, e) = (b - g * (b - a), a + g * (b - a));
+        if d(c) < d(e) { b = e } else { a = c }
+    }
+    d(0.5 * (a + b)).min(d(best))
+}
 
 #[test]
 fn example1_replays_through_the_kuka_bridge_and_both_simulators() {
@@ -77,6 +122,21 @@ fn replay_once() -> Result<(), Disturbed> {
     );
     assert!(median <= 0.25, "the typical state is well inside gamma_M: median error/gamma_M {median}");
     assert!(p90 <= 1.0, "gamma_M holds on at least 90 % of the states: p90 error/gamma_M {p90}");
+    // The simulated robot follows the plan within the interpolation tolerance: every
+    // measured position of the replay lies on the replayed path to h³ · max|jerk| plus the
+    // resolution of AIPos in the KRC's XML (4 decimals: 1e-4 deg). A robot that stands a
+    // cycle after a missed reply stays on the path, only late.
+    let (mut track, tolerance_rad) = replayed_trajectory();
+    let bound = tolerance_rad + 1e-4f64.to_radians();
+    let worst = rows
+        .iter()
+        .filter(|r| r.ft_compared)
+        .map(|r| distance_to_path_rad(&mut track, &r.q_rad, r.applied_plan_time_s))
+        .fold(0.0, f64::max);
+    eprintln!(
+        "the simulated robot's largest distance from the replayed path: {worst:.3e} rad (bound {bound:.3e})"
+    );
+    assert!(worst <= bound, "off the replayed path by {worst} rad (bound {bound} rad)");
     assert!(text.contains("tracking excursions 0;"), "the simulated robot follows the plan: {text}");
     // Kill the bridge: the simulated KRC stops with its RSI timeout.
     drop(bridge);
