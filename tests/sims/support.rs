@@ -145,7 +145,9 @@ pub fn serve(sensor: &Sensor, mut answer: impl FnMut(usize, &Rob) -> Option<Stri
 
 /// A running `sim-netft` and the addresses it printed.
 pub struct Netft {
-    pub child: Child,
+    /// `None` once [`Netft::stop`] took it; a `Netft` dropped with its child (a failed
+    /// test) kills it, so no simulator outlives its test.
+    child: Option<Child>,
     pub rdt: SocketAddr,
     pub motion: Option<SocketAddr>,
     pub client: UdpSocket,
@@ -170,7 +172,7 @@ pub fn sim_netft(extra: &[&str]) -> Netft {
         let _ = err.read_to_string(&mut sink);
     });
     let client = UdpSocket::bind("127.0.0.1:0").unwrap();
-    Netft { child, rdt, motion, client }
+    Netft { child: Some(child), rdt, motion, client }
 }
 
 /// A decoded RDT record.
@@ -238,11 +240,21 @@ impl Netft {
     }
 
     /// Stops the simulator (SIGTERM) and returns its summary.
-    pub fn stop(self) -> serde_json::Value {
-        signal_term(self.child.id());
-        let (status, json, _) = finish_netft(self.child);
+    pub fn stop(mut self) -> serde_json::Value {
+        let child = self.child.take().expect("running");
+        signal_term(child.id());
+        let (status, json, _) = finish_netft(child);
         assert!(status.success(), "sim-netft exit {status}");
         json
+    }
+}
+
+impl Drop for Netft {
+    fn drop(&mut self) {
+        if let Some(mut child) = self.child.take() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
     }
 }
 
