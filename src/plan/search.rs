@@ -32,6 +32,15 @@ enum Step {
     Fail(PlanError),
 }
 
+/// Whether an attempt's result ends the search: it is accepted, or its pose is
+/// unreachable (more points do not make it reachable).
+fn ends_search(r: &Result<Attempt, PlanError>) -> bool {
+    match r {
+        Ok(p) => p.verification.ok(),
+        Err(e) => matches!(e, PlanError::SolutionSpace(SolutionSpaceError::Unreachable { .. })),
+    }
+}
+
 /// The search's bookkeeping, fed with the attempts' results in order.
 #[derive(Default)]
 struct Sweep {
@@ -108,6 +117,13 @@ pub(super) fn search(
                     }
                     let abandon = || i > needed.load(Ordering::Relaxed);
                     let Some(r) = lane.attempt_unless(steps[i], &abandon) else { return };
+                    // An accepted attempt or an unreachable pose ends the search at `i`
+                    // whatever the earlier attempts give, so nothing after it is needed:
+                    // the other lane stops now, not once the search has taken every
+                    // earlier result (on two busy cores that thread may wait its turn).
+                    if ends_search(&r) {
+                        needed.fetch_min(i, Ordering::Relaxed);
+                    }
                     if done_tx.send((i, r)).is_err() {
                         return;
                     }
