@@ -98,6 +98,16 @@ pub(super) struct Attempt {
     pub(super) verification: Verification,
     /// Their wrench rows, if they passed.
     wrench_rows: Option<Vec<WrenchRow>>,
+    /// π_SL, once fitted ([`Attempt::fit_baseline`]); [`Planner::complete`] fits it if not.
+    baseline_sl: Option<Result<Candidate, PlanError>>,
+}
+
+impl Attempt {
+    /// Fits π_SL now with `planner`'s threads (the search does so where the attempt is
+    /// accepted, while the other lane stops).
+    pub(super) fn fit_baseline(&mut self, planner: &Planner<'_>) {
+        self.baseline_sl = Some(planner.baseline(self.n_dis, &self.space, &self.graph));
+    }
 }
 
 /// The error of a disconnected graph, with the rejections that cut it.
@@ -363,17 +373,22 @@ impl<'a> Planner<'a> {
         // Only an accepted attempt's plan file needs them; a rejected one's are freed here,
         // for the next attempt to reuse.
         let wrench_rows = verification.ok().then_some(rows);
-        Some(Ok(Attempt { n_dis, space, graph, alternatives, chosen, verification, wrench_rows }))
+        Some(Ok(Attempt { n_dis, space, graph, alternatives, chosen, verification, wrench_rows, baseline_sl: None }))
     }
 
     /// The attempt with its baseline π_SL. The displacement graph has the same edges as the
     /// energy graph and the fit the same knot times, so this fails only where the attempt
     /// itself would have.
     pub(super) fn complete(&self, a: Attempt) -> Result<PlanAtNdis, PlanError> {
-        let Attempt { n_dis, space, graph, alternatives, chosen, verification, wrench_rows } = a;
-        let sl = graph.displacement.shortest_path().map_err(|d| disconnected(n_dis, &space, &graph, d))?;
-        let baseline_sl = self.candidates(&space, vec![sl])?.remove(0);
+        let Attempt { n_dis, space, graph, alternatives, chosen, verification, wrench_rows, baseline_sl } = a;
+        let baseline_sl = baseline_sl.unwrap_or_else(|| self.baseline(n_dis, &space, &graph))?;
         Ok(PlanAtNdis { n_dis, space, graph, alternatives, chosen, baseline_sl, verification, wrench_rows })
+    }
+
+    /// π_SL: the least-displacement path on the attempt's graph, fitted.
+    fn baseline(&self, n_dis: usize, space: &SolutionSpace, graph: &EnergyGraph) -> Result<Candidate, PlanError> {
+        let sl = graph.displacement.shortest_path().map_err(|d| disconnected(n_dis, space, graph, d))?;
+        Ok(self.candidates(space, vec![sl])?.remove(0))
     }
 
     /// The N_dis values the search of Fig. 6 may try, in order.

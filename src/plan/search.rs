@@ -116,13 +116,17 @@ pub(super) fn search(
                         return;
                     }
                     let abandon = || i > needed.load(Ordering::Relaxed);
-                    let Some(r) = lane.attempt_unless(steps[i], &abandon) else { return };
+                    let Some(mut r) = lane.attempt_unless(steps[i], &abandon) else { return };
                     // An accepted attempt or an unreachable pose ends the search at `i`
                     // whatever the earlier attempts give, so nothing after it is needed:
                     // the other lane stops now, not once the search has taken every
-                    // earlier result (on two busy cores that thread may wait its turn).
+                    // earlier result (on two busy cores that thread may wait its turn),
+                    // and the accepted attempt's baseline is fitted here on every thread.
                     if ends_search(&r) {
                         needed.fetch_min(i, Ordering::Relaxed);
+                        if let Ok(a) = &mut r {
+                            a.fit_baseline(planner);
+                        }
                     }
                     if done_tx.send((i, r)).is_err() {
                         return;
@@ -160,7 +164,8 @@ pub(super) fn search(
                 }
             }
         }
-        // The baseline is fitted while an abandoned lane winds down.
+        // The accepted attempt's baseline is fitted by now (or, after an earlier
+        // unreachable pose, is not needed).
         sweep.outcome(planner)
     })
 }
