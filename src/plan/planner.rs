@@ -373,7 +373,16 @@ impl<'a> Planner<'a> {
         // Only an accepted attempt's plan file needs them; a rejected one's are freed here,
         // for the next attempt to reuse.
         let wrench_rows = verification.ok().then_some(rows);
-        Some(Ok(Attempt { n_dis, space, graph, alternatives, chosen, verification, wrench_rows, baseline_sl: None }))
+        Some(Ok(Attempt {
+            n_dis,
+            space,
+            graph,
+            alternatives,
+            chosen,
+            verification,
+            wrench_rows,
+            baseline_sl: None,
+        }))
     }
 
     /// The attempt with its baseline π_SL. The displacement graph has the same edges as the
@@ -386,7 +395,12 @@ impl<'a> Planner<'a> {
     }
 
     /// π_SL: the least-displacement path on the attempt's graph, fitted.
-    fn baseline(&self, n_dis: usize, space: &SolutionSpace, graph: &EnergyGraph) -> Result<Candidate, PlanError> {
+    fn baseline(
+        &self,
+        n_dis: usize,
+        space: &SolutionSpace,
+        graph: &EnergyGraph,
+    ) -> Result<Candidate, PlanError> {
         let sl = graph.displacement.shortest_path().map_err(|d| disconnected(n_dis, space, graph, d))?;
         Ok(self.candidates(space, vec![sl])?.remove(0))
     }

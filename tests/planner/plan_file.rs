@@ -9,8 +9,8 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 use orbitrig::config::plan_file::{
-    FileIdentity, PlanFile, checksum_of, parse_plan_file, plan_file_from_outcome, read_plan_file, render,
-    sealed_plan, to_json_text, verify_plan_file, write_plan_file,
+    AtomicFile, FileIdentity, PlanFile, SealError, checksum_of, parse_plan_file, plan_file_from_outcome,
+    read_plan_file, render, sealed_plan, to_json_text, verify_plan_file, write_plan_file, write_sealed_plan,
 };
 use orbitrig::config::robot::load_robot;
 use orbitrig::config::scenario::load_scenario;
@@ -189,6 +189,65 @@ fn one_seal_gives_the_file_and_the_text_of_sealing_then_writing() {
     write_plan_file(&path, &file).unwrap();
     assert_eq!(std::fs::read(&path).unwrap(), sealed.text);
     assert_eq!(to_json_text(&file).as_bytes(), &sealed.text[..]);
+
+    // The same seal streamed into a file as it is rendered (what `orbitrig plan` does):
+    // the same file and bytes, in place only once committed.
+    let streamed = dir.path().join("streamed.json");
+    let mut target = AtomicFile::create(&streamed).unwrap();
+    let again = write_sealed_plan(&outcome, &s, &robot, &sid, &rid, None, &mut target).unwrap();
+    assert_eq!(again, file);
+    assert!(!streamed.exists(), "visible before the commit");
+    target.commit().unwrap();
+    assert_eq!(std::fs::read(&streamed).unwrap(), sealed.text);
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "a temporary file was left behind");
+}
+
+/// A writer that fails once `room` bytes are written.
+struct FullDisk {
+    room: usize,
+}
+
+impl std::io::Write for FullDisk {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if buf.len() > self.room {
+            return Err(std::io::Error::other("no space left on device"));
+        }
+        self.room -= buf.len();
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn a_failed_write_is_an_error_and_an_uncommitted_file_leaves_the_old_one() {
+    let scenario = Path::new(SCENARIO);
+    let s = load_scenario(scenario).unwrap();
+    let robot = load_robot(&s.robot_file).unwrap();
+    let outcome =
+        Planner::new(&robot, &s.motion, s.t_p_s, s.tolerances, s.planner).plan_fixed(N_DIS).unwrap();
+    let sid = FileIdentity::of(scenario, &std::fs::read(scenario).unwrap());
+    let rid = FileIdentity::of(&s.robot_file, &std::fs::read(&s.robot_file).unwrap());
+    // A disk that fills up part way through the big sections, and one at the very end.
+    let size = sealed_plan(&outcome, &s, &robot, &sid, &rid, None).unwrap().text.len();
+    for room in [100_000, size - 1] {
+        let err =
+            write_sealed_plan(&outcome, &s, &robot, &sid, &rid, None, &mut FullDisk { room }).unwrap_err();
+        assert!(matches!(err, SealError::Io(_)), "{room}: {err}");
+        assert!(err.to_string().contains("no space left"), "{err}");
+    }
+    // An AtomicFile dropped before its commit (an error on the way) removes its
+    // temporary file and leaves the file it was to replace as it was.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("plan.json");
+    std::fs::write(&path, b"old plan").unwrap();
+    let mut target = AtomicFile::create(&path).unwrap();
+    std::io::Write::write_all(&mut target, b"half a new pl").unwrap();
+    drop(target);
+    assert_eq!(std::fs::read(&path).unwrap(), b"old plan");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "the temporary file was left behind");
 }
 
 /// A written plan's text.

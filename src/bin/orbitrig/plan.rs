@@ -9,7 +9,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use orbitrig::config::plan_file::{FileIdentity, SealedPlan, sealed_plan, write_atomic};
+use orbitrig::config::plan_file::{
+    AtomicFile, FileIdentity, SealError, SealedPlan, sealed_plan, write_sealed_plan,
+};
 use orbitrig::config::reach::unreachable_in_plan;
 use orbitrig::config::robot::load_robot;
 use orbitrig::config::scenario::load_scenario;
@@ -92,16 +94,15 @@ pub fn run(args: &PlanArgs, out: &mut dyn Write) -> anyhow::Result<()> {
         Some(c) => anyhow::Error::new(c),
         None => anyhow::anyhow!("{}: {e}", args.scenario.display()),
     })?;
-    let not_written = |e: orbitrig::config::plan_file::NotFinite| {
+    let not_written = |e: &dyn std::fmt::Display| {
         anyhow::anyhow!("{}: {e}; the plan is not written", args.scenario.display())
     };
-    // One seal, and the text from the same pass (written below as it is).
-    let SealedPlan { file, text } =
-        sealed_plan(&outcome, &scenario, &robot, &scenario_id, &robot_id, singular.as_ref())
-            .map_err(not_written)?;
     let violations = &outcome.plan.verification.violations;
     if !violations.is_empty() && !args.allow_violations {
         if !args.quiet || args.json {
+            let SealedPlan { file, .. } =
+                sealed_plan(&outcome, &scenario, &robot, &scenario_id, &robot_id, singular.as_ref())
+                    .map_err(|e| not_written(&e))?;
             summary::print(out, args, &scenario, &outcome, &file, &[], args.json)?;
         }
         let list: Vec<String> = violations.iter().map(|v| format!("  {v}")).collect();
@@ -115,9 +116,25 @@ pub fn run(args: &PlanArgs, out: &mut dyn Write) -> anyhow::Result<()> {
             list.join("\n")
         );
     }
-    let mut written = Vec::new();
-    write_atomic(&args.output, &text)?;
-    written.push(args.output.clone());
+    // One seal, its text written to the file as it is rendered; the file is in place only
+    // once all of it is on disk (a value that is not finite is found before anything is
+    // written, and the temporary file is removed).
+    let mut target = AtomicFile::create(&args.output)?;
+    let file = write_sealed_plan(
+        &outcome,
+        &scenario,
+        &robot,
+        &scenario_id,
+        &robot_id,
+        singular.as_ref(),
+        &mut target,
+    )
+    .map_err(|e| match e {
+        SealError::Io(e) => anyhow::Error::new(target.error(&e)),
+        e @ SealError::NotFinite(_) => not_written(&e),
+    })?;
+    target.commit()?;
+    let mut written = vec![args.output.clone()];
     if let Some(path) = &args.dump_graph {
         write_graph_dump(path, &outcome.plan, &scenario.motion)?;
         written.push(path.clone());

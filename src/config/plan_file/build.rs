@@ -6,7 +6,7 @@ use std::path::Path;
 use sha2::{Digest, Sha256};
 
 use super::json::NotFinite;
-use super::seal::{seal, seal_text};
+use super::seal::{SealError, seal, seal_into, seal_text};
 use super::{
     AxisRecord, Baselines, BranchRouteRecord, CandidateRecord, ComparisonRecord, DecouplingRecord,
     ErrorsRecord, FileRecord, MetricsRecord, PLAN_FORMAT, PathNodeRecord, PathRecord, PlanFile,
@@ -255,6 +255,24 @@ pub fn sealed_plan(
     }
     let (file, text) = seal_text(file)?;
     Ok(SealedPlan { file, text })
+}
+
+/// As [`sealed_plan`], the text written to `out` as it is rendered instead of returned
+/// (to an [`super::AtomicFile`]: no copy of the whole text in memory); the sealed file.
+pub fn write_sealed_plan(
+    outcome: &PlanOutcome,
+    scenario: &Scenario,
+    robot: &Robot,
+    scenario_id: &FileIdentity,
+    robot_id: &FileIdentity,
+    singular: Option<&SingularSummary>,
+    out: &mut dyn std::io::Write,
+) -> Result<PlanFile, SealError> {
+    let mut file = unsealed(outcome, scenario, robot, scenario_id, robot_id);
+    if let Some(s) = singular {
+        file.singular = Some(singular_record(s));
+    }
+    seal_into(file, out)
 }
 
 /// The plan file of `outcome` before its hashes are filled in.

@@ -57,24 +57,26 @@ impl Column<'_> {
 
     /// Canonical form: `[a,b]` or `[[a,b],[c,d]]`.
     fn canonical_into(&self, out: &mut Vec<u8>) {
+        let mut keep = |_: &mut Vec<u8>| {};
         match self {
             Column::Scalars(v) => row(v, b",", out),
-            Column::Rows6(v) => rows(v, b"[", b",", b"]", b",", out),
-            Column::Rows3(v) => rows(v, b"[", b",", b"]", b",", out),
+            Column::Rows6(v) => rows(v, b"[", b",", b"]", b",", out, &mut keep),
+            Column::Rows3(v) => rows(v, b"[", b",", b"]", b",", out, &mut keep),
         }
     }
 
     /// Readable form as a child of a top-level section (indent 2): scalars on one line,
     /// rows one a line at indent 3.
-    fn pretty_into(&self, out: &mut Vec<u8>) {
+    fn pretty_into(&self, out: &mut Vec<u8>, spill: &mut impl FnMut(&mut Vec<u8>)) {
         const OPEN: &[u8] = b"[\n      ";
         const CLOSE: &[u8] = b"\n    ]";
         const NEXT: &[u8] = b",\n      ";
         match self {
             Column::Scalars(v) => row(v, b", ", out),
-            Column::Rows6(v) => rows(v, OPEN, b", ", CLOSE, NEXT, out),
-            Column::Rows3(v) => rows(v, OPEN, b", ", CLOSE, NEXT, out),
+            Column::Rows6(v) => rows(v, OPEN, b", ", CLOSE, NEXT, out, spill),
+            Column::Rows3(v) => rows(v, OPEN, b", ", CLOSE, NEXT, out, spill),
         }
+        spill(out);
     }
 }
 
@@ -97,7 +99,8 @@ fn row(v: &[f64], sep: &[u8], out: &mut Vec<u8>) {
     out.push(b']');
 }
 
-/// A non-empty list of rows: `open`, the rows separated by `next`, `close`.
+/// A non-empty list of rows: `open`, the rows separated by `next`, `close`; `spill(out)`
+/// after each row (see [`BigSections::pretty_entries_into`]).
 fn rows<const N: usize>(
     v: &[[f64; N]],
     open: &[u8],
@@ -105,6 +108,7 @@ fn rows<const N: usize>(
     close: &[u8],
     next: &[u8],
     out: &mut Vec<u8>,
+    spill: &mut impl FnMut(&mut Vec<u8>),
 ) {
     out.extend_from_slice(open);
     for (i, r) in v.iter().enumerate() {
@@ -112,6 +116,7 @@ fn rows<const N: usize>(
             out.extend_from_slice(next);
         }
         row(r, sep, out);
+        spill(out);
     }
     out.extend_from_slice(close);
 }
@@ -177,8 +182,10 @@ impl<'a> BigSections<'a> {
     }
 
     /// Both sections as entries of the file's readable layout, `  "trajectory": {…},\n
-    /// "wrench": {…}` (no separator before or after), appended to `out`.
-    pub(super) fn pretty_entries_into(&self, out: &mut Vec<u8>) {
+    /// "wrench": {…}` (no separator before or after), appended to `out`; `spill(out)` is
+    /// called after every row, so a caller writing a file can drain `out` into it as it
+    /// fills instead of holding the whole text (`|_| {}` keeps everything in `out`).
+    pub(super) fn pretty_entries_into(&self, out: &mut Vec<u8>, mut spill: impl FnMut(&mut Vec<u8>)) {
         for (s, (key, children)) in self.sections.iter().enumerate() {
             if s > 0 {
                 out.extend_from_slice(b",\n");
@@ -190,7 +197,7 @@ impl<'a> BigSections<'a> {
                 out.extend_from_slice(b"    ");
                 key_into(k, out);
                 out.extend_from_slice(b": ");
-                c.pretty_into(out);
+                c.pretty_into(out, &mut spill);
                 out.extend_from_slice(if i + 1 < children.len() { b",\n" } else { b"\n" });
             }
             out.extend_from_slice(b"  }");
@@ -249,7 +256,7 @@ mod tests {
             assert_eq!(c[0], canonical(&v["trajectory"]), "{n}");
             assert_eq!(c[1], canonical(&v["wrench"]), "{n}");
             let mut text = b"{\n".to_vec();
-            big.pretty_entries_into(&mut text);
+            big.pretty_entries_into(&mut text, |_| {});
             text.extend_from_slice(b"\n}\n");
             assert_eq!(String::from_utf8(text).unwrap(), String::from_utf8(render_bytes(&v)).unwrap(), "{n}");
             assert!(2 * c[0].len() < big.size_hint());

@@ -115,20 +115,71 @@ pub fn to_json_text(file: &PlanFile) -> String {
 /// renamed over `path`, so a reader never sees a half-written file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ConfigError> {
     use std::io::Write;
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map_or_else(|| "plan".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
-    let fail = |e: std::io::Error| ConfigError::new(path, "-", format!("cannot write file: {e}"), "");
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(bytes).map_err(|e| f.error(&e))?;
+    f.commit()
+}
+
+/// A file written under a temporary name beside `path` and renamed over it once it is
+/// complete and on disk (`fsync`): a reader sees the old file or the whole new one, never
+/// a part, and a crash leaves at most a stray `.NAME.tmp.PID`. Dropped uncommitted (an
+/// error on the way), the temporary file is removed.
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: std::path::PathBuf,
+    tmp: std::path::PathBuf,
+    file: Option<std::fs::File>,
+}
+
+impl AtomicFile {
+    /// Creates the temporary file for `path`.
+    pub fn create(path: &Path) -> Result<Self, ConfigError> {
+        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let name = path.file_name().map_or_else(|| "plan".into(), |n| n.to_string_lossy().into_owned());
+        let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
+        let mut f = Self { path: path.to_path_buf(), tmp, file: None };
+        f.file = Some(std::fs::File::create(&f.tmp).map_err(|e| f.error(&e))?);
+        Ok(f)
     }
-    result.map_err(fail)
+
+    /// The error of a failed write, naming the file.
+    pub fn error(&self, e: &std::io::Error) -> ConfigError {
+        ConfigError::new(&self.path, "-", format!("cannot write file: {e}"), "")
+    }
+
+    /// Puts what was written on disk and in place of the file.
+    pub fn commit(mut self) -> Result<(), ConfigError> {
+        let result = match self.file.take() {
+            Some(f) => f.sync_all().and_then(|()| std::fs::rename(&self.tmp, &self.path)),
+            None => Ok(()),
+        };
+        if result.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        result.map_err(|e| self.error(&e))
+    }
+}
+
+impl std::io::Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match &mut self.file {
+            Some(f) => f.write(buf),
+            None => Err(std::io::Error::other("already committed")),
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.as_mut().map_or(Ok(()), std::io::Write::flush)
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        // Still open: not committed, so not renamed.
+        if self.file.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 /// Writes a plan file atomically.

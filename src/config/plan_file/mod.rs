@@ -23,11 +23,15 @@ mod verify;
 
 use serde::{Deserialize, Serialize};
 
-pub use build::{FileIdentity, SealedPlan, plan_file_from_outcome, sealed_plan, sha256_hex, with_singular};
+pub use build::{
+    FileIdentity, SealedPlan, plan_file_from_outcome, sealed_plan, sha256_hex, with_singular,
+    write_sealed_plan,
+};
 pub use json::{
-    NotFinite, checksum_of, parse_plan_file, read_plan_file, render, to_json_text, write_atomic,
+    AtomicFile, NotFinite, checksum_of, parse_plan_file, read_plan_file, render, to_json_text, write_atomic,
     write_plan_file,
 };
+pub use seal::SealError;
 pub use verify::{PlanCheck, embedded_inputs, verify_plan, verify_plan_file};
 
 /// The format string every plan file carries.

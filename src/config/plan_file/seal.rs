@@ -8,6 +8,8 @@
 //! Anything else takes the general path (the whole file as one tree, [`super::render`]).
 //! Both give the same bytes.
 
+use std::io::Write;
+
 use serde_json::Value;
 
 use super::build::sha256_hex;
@@ -22,14 +24,55 @@ pub(super) fn seal(file: PlanFile) -> Result<PlanFile, NotFinite> {
 }
 
 /// As [`seal`], with the text of the sealed file (what `write_plan_file` writes for it).
-pub(super) fn seal_text(mut file: PlanFile) -> Result<(PlanFile, Vec<u8>), NotFinite> {
+pub(super) fn seal_text(file: PlanFile) -> Result<(PlanFile, Vec<u8>), NotFinite> {
+    match seal_maybe_into(file, None) {
+        Ok(sealed) => Ok(sealed),
+        Err(SealError::NotFinite(e)) => Err(e),
+        Err(SealError::Io(_)) => unreachable!("nothing is written without a writer"),
+    }
+}
+
+/// Why a plan file was not sealed into a writer.
+#[derive(Debug, thiserror::Error)]
+pub enum SealError {
+    /// A value is not a finite number (nothing was written).
+    #[error(transparent)]
+    NotFinite(#[from] NotFinite),
+    /// The writer failed.
+    #[error("cannot write the plan file: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// As [`seal`], the text written to `out` as it is rendered (a writer to a file gets it
+/// in pieces of about [`SPILL_BYTES`], never the whole text in memory: on this VM every
+/// fresh page of a 1 MB buffer costs a page fault of several µs). Nothing is written if
+/// a value is not finite.
+pub(super) fn seal_into(file: PlanFile, out: &mut dyn Write) -> Result<PlanFile, SealError> {
+    seal_maybe_into(file, Some(out)).map(|(file, _)| file)
+}
+
+/// Bytes of text held before they go to the writer.
+const SPILL_BYTES: usize = 64 * 1024;
+
+/// [`seal_text`] without `out`, [`seal_into`] with it (then the text returned is empty).
+fn seal_maybe_into(
+    mut file: PlanFile,
+    out: Option<&mut dyn Write>,
+) -> Result<(PlanFile, Vec<u8>), SealError> {
     let trajectory = std::mem::take(&mut file.trajectory);
     let wrench = std::mem::take(&mut file.wrench);
     let sealed = match BigSections::of(&trajectory, &wrench) {
-        Some(big) => seal_split(&mut file, &big),
+        Some(big) => seal_split(&mut file, &big, out),
         None => {
             (file.trajectory, file.wrench) = (trajectory, wrench);
-            return seal_general(file);
+            let (file, text) = seal_general(file)?;
+            return match out {
+                Some(w) => {
+                    w.write_all(&text)?;
+                    Ok((file, Vec::new()))
+                }
+                None => Ok((file, text)),
+            };
         }
     };
     (file.trajectory, file.wrench) = (trajectory, wrench);
@@ -72,7 +115,11 @@ fn seal_records(file: &mut PlanFile, canon: &[(&str, &[u8])]) -> (Rendered, Rend
 /// The common case: `file` without its trajectory and wrench (taken out into `big`) as a
 /// tree of the small sections, the big ones rendered on their own. Fills in the hashes
 /// and the checksum of `file` and returns its text.
-fn seal_split(file: &mut PlanFile, big: &BigSections<'_>) -> Result<Vec<u8>, NotFinite> {
+fn seal_split(
+    file: &mut PlanFile,
+    big: &BigSections<'_>,
+    mut out: Option<&mut dyn Write>,
+) -> Result<Vec<u8>, SealError> {
     debug_assert!(file.trajectory == TrajectoryRecord::default() && file.wrench == WrenchRecord::default());
     std::thread::scope(|s| {
         // The big sections' canonical form and hashes, beside the rest.
@@ -82,7 +129,7 @@ fn seal_split(file: &mut PlanFile, big: &BigSections<'_>) -> Result<Vec<u8>, Not
             (bytes, hashes)
         });
         let v = to_value(file);
-        let Value::Object(m) = &v else { return Err(NotFinite { key: String::new() }) };
+        let Value::Object(m) = &v else { return Err(NotFinite { key: String::new() }.into()) };
         let [t, w] = big.keys();
         let mut skip = UNHASHED.to_vec();
         skip.extend([t, w]);
@@ -90,18 +137,34 @@ fn seal_split(file: &mut PlanFile, big: &BigSections<'_>) -> Result<Vec<u8>, Not
         // The big sections hold no null, so the first null by key path is the same in this
         // tree as in the whole file's.
         if small.iter().any(|(_, r)| r.null) {
-            return Err(NotFinite { key: find_null(&v, "").unwrap_or_default() });
+            return Err(NotFinite { key: find_null(&v, "").unwrap_or_default() }.into());
         }
         // The text: the small sections in reading order, all of which come before the
         // big ones, then the big ones, then the seal records.
         let head: Vec<(&str, &[u8])> = small.iter().map(|(k, r)| (*k, r.pretty.as_slice())).collect();
-        let mut text = Vec::with_capacity(
-            big.size_hint() + head.iter().map(|(k, p)| k.len() + p.len() + 8).sum::<usize>() + 4096,
-        );
+        let head_len = head.iter().map(|(k, p)| k.len() + p.len() + 8).sum::<usize>();
+        let mut text = Vec::with_capacity(match out {
+            Some(_) => head_len + 2 * SPILL_BYTES,
+            None => big.size_hint() + head_len + 4096,
+        });
         render::entries_into(&mut text, &head);
         debug_assert!(head.iter().all(|(k, _)| render::reads_before(k, t)));
         text.extend_from_slice(b",\n");
-        big.pretty_entries_into(&mut text);
+        // With a writer, the text goes to it in pieces; its first error is kept and
+        // returned once the rendering is done (nothing is written after it).
+        let mut failed: Option<std::io::Error> = None;
+        big.pretty_entries_into(&mut text, |buf| {
+            if let Some(w) = out.as_mut()
+                && buf.len() >= SPILL_BYTES
+            {
+                if failed.is_none()
+                    && let Err(e) = w.write_all(buf)
+                {
+                    failed = Some(e);
+                }
+                buf.clear();
+            }
+        });
         let small_hashes: Vec<String> = small.iter().map(|(_, r)| sha256_hex(&r.canonical)).collect();
         // A panic on the other thread is a bug there: pass it on.
         let (bytes, big_hashes) = canonical.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
@@ -119,6 +182,15 @@ fn seal_split(file: &mut PlanFile, big: &BigSections<'_>) -> Result<Vec<u8>, Not
             render::entry_into(&mut text, k, &r.pretty);
         }
         text.extend_from_slice(b"\n}\n");
-        Ok(text)
+        if let Some(e) = failed {
+            return Err(e.into());
+        }
+        match out {
+            Some(w) => {
+                w.write_all(&text)?;
+                Ok(Vec::new())
+            }
+            None => Ok(text),
+        }
     })
 }
