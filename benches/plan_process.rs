@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use orbitrig::config::plan_file::{FileIdentity, sealed_plan, write_atomic};
+use orbitrig::config::plan_file::{AtomicFile, FileIdentity, write_sealed_plan};
 use orbitrig::config::robot::load_robot;
 use orbitrig::config::scenario::load_scenario;
 use orbitrig::plan::Planner;
@@ -68,9 +68,10 @@ fn cpu_of_children() -> Duration {
 }
 
 /// The stages of the in-process run, for the breakdown.
-const STAGES: [&str; 4] = ["load", "plan", "plan file", "write"];
+const STAGES: [&str; 4] = ["load", "plan", "plan file written", "fsync + rename"];
 
-/// The same work in-process: load, plan (the N_dis search), plan file, write; the time of
+/// The same work in-process: load, plan (the N_dis search), plan file (written as it is
+/// rendered), fsync + rename; the time of
 /// each stage. `threads` overrides the planner's thread count.
 fn in_process(scenario: &Path, out: &Path, threads: Option<usize>) -> [Duration; 4] {
     let t0 = Instant::now();
@@ -85,10 +86,12 @@ fn in_process(scenario: &Path, out: &Path, threads: Option<usize>) -> [Duration;
     let t1 = Instant::now();
     let (outcome, singular) = plan_scenario(&planner, None, &s.singular, |_| {}).unwrap();
     let t2 = Instant::now();
-    // As `orbitrig plan`: one seal, its text written as it is.
-    let sealed = sealed_plan(&outcome, &s, &robot, &sid, &rid, singular.as_ref()).unwrap();
+    // As `orbitrig plan`: one seal, its text streamed into the temporary file as it is
+    // rendered, then fsync and rename.
+    let mut target = AtomicFile::create(out).unwrap();
+    write_sealed_plan(&outcome, &s, &robot, &sid, &rid, singular.as_ref(), &mut target).unwrap();
     let t3 = Instant::now();
-    write_atomic(out, &sealed.text).unwrap();
+    target.commit().unwrap();
     let t4 = Instant::now();
     [t1 - t0, t2 - t1, t3 - t2, t4 - t3]
 }

@@ -199,16 +199,16 @@ fn verify_range(
             note(3 * N_JOINTS + i, t, qdd[i].abs(), l.qdd_max_rad_s2[i]);
         }
         let given = motion.sample(t);
-        let frames = robot.fk_frames(q);
-        let flange = frames.flange();
-        let twist = crate::model::kinematics::jacobian::jacobian_from_frames(&frames) * qd;
-        let v_f = Vector3::new(twist[0], twist[1], twist[2]);
-        let omega = Vector3::new(twist[3], twist[4], twist[5]);
-        let v_c = v_f + omega.cross(&(flange.rotation * r_c));
+        // One outward recursion gives the flange's rotation, velocities (Eq. 1, 2) and
+        // accelerations (the sensor reading of Eq. 9).
+        let state = dynamics.flange_state(q, qd, qdd);
+        let m = &state.motion;
+        let omega = m.omega_ground;
+        let v_c = state.origin_velocity_ground + omega.cross(&(m.rotation_ground * r_c));
         update(0, &mut e.centroid_velocity_m_s, &(v_c - given.velocity_m_s), t);
-        let omega_body = flange.rotation.inverse() * omega;
+        let omega_body = m.rotation_ground.inverse() * omega;
         update(1, &mut e.omega_body_rad_s, &(omega_body - given.omega_body_rad_s), t);
-        let planned = dynamics.wrench_from_joints(q, qd, qdd);
+        let planned = dynamics.wrench_of(m);
         let want = wrench_from_motion(
             robot,
             &given.pose.rotation,

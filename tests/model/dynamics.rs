@@ -419,3 +419,27 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// The flange state the checks of Eq. 1, 2 and 9 use: its motion is `flange_motion`'s to
+    /// the bit, its rotation the forward kinematics', and its origin velocity and angular
+    /// velocity the geometric Jacobian's J q̇ and the time derivative of the FK position.
+    #[test]
+    fn flange_state_is_fk_jacobian_and_flange_motion(tr in traj(), t in 0.0f64..5.0) {
+        let dynamics = Dynamics::new(&KR60);
+        let (q, qd, qdd) = (tr.q(t), tr.qd(t), tr.qdd(t));
+        let state = dynamics.flange_state(&q, &qd, &qdd);
+        prop_assert_eq!(state.motion, dynamics.flange_motion(&q, &qd, &qdd));
+        let pose = KR60.fk(&q);
+        prop_assert!((state.motion.rotation_ground.matrix() - pose.rotation.matrix()).norm() < 1e-14);
+        let twist = KR60.jacobian(&q) * qd;
+        let v = Vector3::new(twist[0], twist[1], twist[2]);
+        let w = Vector3::new(twist[3], twist[4], twist[5]);
+        prop_assert!((state.origin_velocity_ground - v).norm() <= 1e-12 * (1.0 + v.norm()), "v {} vs J q̇ {}", state.origin_velocity_ground, v);
+        prop_assert!((state.motion.omega_ground - w).norm() <= 1e-12 * (1.0 + w.norm()));
+        let fd = d1(|s| KR60.fk(&tr.q(s)).translation.vector, t, DT_S);
+        prop_assert!((state.origin_velocity_ground - fd).norm() <= 1e-6 * (1.0 + fd.norm()), "v {} vs d/dt FK {}", state.origin_velocity_ground, fd);
+    }
+}

@@ -19,7 +19,7 @@
 
 use nalgebra::{IsometryMatrix3, Rotation3, Vector3};
 
-use super::rnea::Dynamics;
+use super::rnea::{Dynamics, FlangeMotion};
 use crate::model::robot::{JointVector, RigidBody, Robot};
 
 /// A force/torque reading (the paper's ^IT M), sensor frame.
@@ -104,7 +104,11 @@ impl Dynamics {
     /// The sensor reading at joint state (q, q̇, q̈): the flange motion from the outward
     /// Newton–Euler recursion, then the SITS's Newton–Euler equations.
     pub fn wrench_from_joints(&self, q: &JointVector, qd: &JointVector, qdd: &JointVector) -> Wrench {
-        let m = self.flange_motion(q, qd, qdd);
+        self.wrench_of(&self.flange_motion(q, qd, qdd))
+    }
+
+    /// The sensor reading for the flange motion `m` (the SITS's Newton–Euler equations).
+    pub fn wrench_of(&self, m: &FlangeMotion) -> Wrench {
         sensor_wrench(
             &self.payload,
             &self.ft_sensor,

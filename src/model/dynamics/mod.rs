@@ -20,4 +20,4 @@ pub use energy::{MechanicalEnergy, mechanical_energy};
 pub use ft_sensor::{WorstAxis, Wrench, WrenchAxis, WrenchError, wrench_from_joints, wrench_from_motion};
 pub use one_pass::TorquesAndWrench;
 pub use power::joint_power_w;
-pub use rnea::{Dynamics, FlangeMotion, JointTorques, combine_bodies};
+pub use rnea::{Dynamics, FlangeMotion, FlangeState, JointTorques, combine_bodies};

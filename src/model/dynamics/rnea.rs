@@ -59,6 +59,15 @@ pub struct FlangeMotion {
     pub centroid_acc_ground: Vector3<f64>,
 }
 
+/// [`FlangeMotion`] with the velocity of the flange origin (ground frame, m/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlangeState {
+    /// Rotation, angular velocity and accelerations.
+    pub motion: FlangeMotion,
+    /// Velocity of the flange origin (m/s).
+    pub origin_velocity_ground: Vector3<f64>,
+}
+
 /// Precomputed dynamic model: build once per robot, then call [`Dynamics::inverse_dynamics`]
 /// as often as needed (no allocation, fixed-size types only).
 #[derive(Debug, Clone, PartialEq)]
@@ -258,6 +267,28 @@ impl Dynamics {
     /// same outward recursion as the RNEA (started without gravity).
     pub fn flange_motion(&self, q: &JointVector, qd: &JointVector, qdd: &JointVector) -> FlangeMotion {
         let (kin, sc) = self.forward(q, qd, qdd, Vector3::zeros());
+        self.in_ground(&kin, &sc)
+    }
+
+    /// [`Dynamics::flange_motion`] and the velocity of the flange origin, from one outward
+    /// recursion: everything the checks of Eq. 1, 2 and 9 need of a joint state, without
+    /// the forward kinematics and Jacobian (whose sin/cos the recursion already has). The
+    /// motion is the same bits as `flange_motion`'s.
+    pub fn flange_state(&self, q: &JointVector, qd: &JointVector, qdd: &JointVector) -> FlangeState {
+        let (kin, sc) = self.forward(q, qd, qdd, Vector3::zeros());
+        let motion = self.in_ground(&kin, &sc);
+        // v_i = R_iᵀ v_{i−1} + ω_i × p*_i, frame i (o_i moves with link i).
+        let mut v = Vector3::zeros();
+        for i in 0..N_JOINTS {
+            let (st, ct) = sc[i];
+            let l = &self.links[i];
+            v = to_child(l, st, ct, &v) + kin[i].omega.cross(&l.p_star_m);
+        }
+        FlangeState { origin_velocity_ground: motion.rotation_ground * v, motion }
+    }
+
+    /// The flange's motion of a forward pass, in the ground frame.
+    fn in_ground(&self, kin: &[LinkKinematics; N_JOINTS], sc: &[(f64, f64); N_JOINTS]) -> FlangeMotion {
         let mut rot = *self.base_rotation.matrix();
         for i in 0..N_JOINTS {
             let (st, ct) = sc[i];
