@@ -58,7 +58,7 @@ const WEIGHT: [[[f64; 7]; 7]; 7] = {
 fn clear<const N: usize>(d: &[f64; 7], a: f64, b: f64) -> bool {
     // Coefficients of q(t) = d(a + (b - a) t), t in [0, 1]: Taylor shift to a, then scaling.
     let mut e = [0.0; 7];
-    e[..=N].copy_from_slice(&d[..=N]);
+    e[..N + 1].copy_from_slice(&d[..N + 1]);
     for k in 0..N {
         for i in (k..N).rev() {
             e[i] += a * e[i + 1];
@@ -66,15 +66,18 @@ fn clear<const N: usize>(d: &[f64; 7], a: f64, b: f64) -> bool {
     }
     let w = b - a;
     let mut wk = w;
-    for ek in &mut e[1..=N] {
+    for ek in &mut e[1..N + 1] {
         *ek *= wk;
         wk *= w;
     }
     let sign = if e[0] < 0.0 { -1.0 } else { 1.0 };
     let mut ok = true;
-    for i in 0..=N {
+    // Half-open ranges: LLVM leaves loops over `RangeInclusive` (`0..=i`) rolled, and these
+    // nested ones were most of the test's cost; unrolled they are straight-line code with the
+    // same operations in the same order.
+    for i in 0..N + 1 {
         let mut bi = 0.0;
-        for k in 0..=i {
+        for k in 0..i + 1 {
             bi += WEIGHT[N][i][k] * e[k];
         }
         ok &= sign * bi > MARGIN;
