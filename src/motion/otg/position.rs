@@ -429,6 +429,13 @@ fn step1_families(
                 }
             }
         }
+        // Which of the four zero-cruise families below can hold a profile (all of them unless
+        // the distance test of `zero_cruise_families` decides).
+        let [try_none, try_one_hold, try_both] = if exhaustive {
+            [true; 3]
+        } else {
+            zero_cruise_families(start, target, lim, dir, inv_j, inv_a)
+        };
         // No velocity limit, neither acceleration limit: peaks x = a1, y = a2, with
         // x^2 - y^2 = kk (the velocity condition). Both within ±a_max, so |kk| <= a_max^2 and
         // |x| <= sqrt(a_max^2 + kk): no polynomial to solve otherwise, and a tighter interval
@@ -438,7 +445,7 @@ fn step1_families(
         let (lo, hi) = peak_range(dir, a0, amax);
         let n = if exhaustive {
             roots_in(&poly::poly_s1_none(v0, a0, dp, vf, af, j), lo, hi, &mut roots)
-        } else if kk.abs() <= amax2 {
+        } else if try_none && kk.abs() <= amax2 {
             let x_max = (amax2 + kk.min(0.0)).sqrt();
             roots_in(&poly::poly_s1_none(v0, a0, dp, vf, af, j), lo.max(-x_max), hi.min(x_max), &mut roots)
         } else {
@@ -489,7 +496,7 @@ fn step1_families(
         // First acceleration limit reached: a1 = am with a hold; x = a2.
         // The last phase (j, (af - x) / j) needs dir (af - x) >= 0.
         let (lo, hi) = peak_range(-dir, af, amax);
-        let n = if k_hold >= -k_tol && reach_up {
+        let n = if try_one_hold && k_hold >= -k_tol && reach_up {
             roots_in(&poly::poly_s1_acc0(v0, a0, dp, vf, af, j, am), lo, hi, &mut roots)
         } else {
             0
@@ -510,7 +517,7 @@ fn step1_families(
         }
         // Second acceleration limit reached: a2 = -am with a hold; x = a1.
         let (lo, hi) = peak_range(dir, a0, amax);
-        let n = if k_hold <= k_tol && reach_down {
+        let n = if try_one_hold && k_hold <= k_tol && reach_down {
             roots_in(&poly::poly_s1_acc1(v0, a0, dp, vf, af, j, am), lo, hi, &mut roots)
         } else {
             0
@@ -545,7 +552,7 @@ fn step1_families(
             let slack = 1e-6 + 1e-9 * hi;
             ((-cc).max(0.0) - slack, hi.min(h1_max - cc + slack))
         };
-        let n = if reach_up && reach_down && lo <= hi {
+        let n = if try_both && reach_up && reach_down && lo <= hi {
             roots_in(&poly::poly_s1_acc0_acc1(v0, a0, dp, vf, af, j, am), lo, hi, &mut roots)
         } else {
             0
@@ -565,4 +572,98 @@ fn step1_families(
             refined(x, 0.0, false, &make, out);
         }
     }
+}
+
+/// Distance covered by the profile of direction `dir` that goes from `start` to the peak
+/// velocity `u` (dir-signed) at a = 0 and on from there to `target` without a cruise: each half
+/// a closed-form velocity change, with a hold at ±a_max where its peak would exceed it (the
+/// halves of step 1's v_max candidate, with u for v_max).
+fn zero_cruise_distance(start: State, target: State, lim: &DofLimits, dir: f64, u: f64) -> f64 {
+    let (v0, a0, vf, af) = (start.v, start.a, target.v, target.a);
+    let (j, am, amax) = (dir * lim.j_max, dir * lim.a_max, lim.a_max);
+    let sq1 = (j * (u - v0) + 0.5 * a0 * a0).max(0.0);
+    let sq2 = (0.5 * af * af + j * (u - vf)).max(0.0);
+    let x = dir * sq1.sqrt();
+    let (x, h1) =
+        if x.abs() <= amax { (x, 0.0) } else { (am, (u - v0 - (2.0 * am * am - a0 * a0) / (2.0 * j)) / am) };
+    let y = -dir * sq2.sqrt();
+    let (y, h2) =
+        if y.abs() <= amax { (y, 0.0) } else { (-am, (u - vf + (af * af - 2.0 * am * am) / (2.0 * j)) / am) };
+    let (ta, tb, tc, td) = ((x - a0) / j, x / j, -y / j, (af - y) / j);
+    let j6 = j / 6.0;
+    let va = v0 + ta * (a0 + 0.5 * ta * j);
+    let vh = va + x * h1;
+    let vc = u - 0.5 * tc * tc * j;
+    let vh2 = vc + y * h2;
+    ta * (v0 + ta * (0.5 * a0 + ta * j6))
+        + h1 * (va + 0.5 * h1 * x)
+        + tb * (vh + tb * (0.5 * x - tb * j6))
+        + tc * (u - tc * tc * j6)
+        + h2 * (vc + 0.5 * h2 * y)
+        + td * (vh2 + td * (0.5 * y + td * j6))
+}
+
+/// Which zero-cruise families of direction `dir` (no hold, one hold, both holds) can hold a
+/// profile, decided from the distance where that is proven; `[true; 3]` otherwise.
+///
+/// In dir-normalised terms (v, a, p multiplied by `dir`), every profile of these families that
+/// starts with a0 >= 0 and ends with af <= 0 crosses a = 0 downwards once, at its peak velocity
+/// u: it is half1(u), the time-optimal change from (v0, a0) to (u, 0) (peak x >= a0, a hold at
+/// a_max when x would exceed it), followed by half2(u) from (u, 0) to (vf, af) (trough -y <= af).
+/// (The other shapes, a first peak below zero or a last trough above it, need a0 < 0 or
+/// af > 0.) The family follows from u and the hold thresholds th1, th2 (half1 holds iff
+/// u > th1, half2 iff u > th2): none for u <= min(th1, th2), one hold between, both above; and
+/// u >= u_min = max(v0 + a0^2 / 2j, vf + af^2 / 2j), where x = a0 or y = -af.
+/// Differentiating the closed-form halves: D(u) = D1 + D2 has D1' = u / x + x / 2j (with x = a_max
+/// in a hold, the hold lengthening by du / a_max), D2' = u / y + y / 2j, so
+/// D'(u) = (1/x + 1/y) (u + x y / 2j). The second factor grows strictly with u (x, y do not
+/// fall), so when it is >= 0 at u_min, which x >= a0, y >= -af bound from below by
+/// u_min + a0 (-af) / 2j, D grows strictly on [u_min, inf): a distance dp is reached by at most
+/// one u, and only the family whose u-range has D(range) around dp can hold it. The ends are
+/// widened by 1e-6 of the distances (and of the DOF's scale v_max (a_max / j + v_max / a_max)),
+/// far beyond rounding and the duration tolerances that let a family's root sit a few ulps
+/// beyond its range. Checked against `step1_exhaustive` (tests/otg/step1.rs).
+fn zero_cruise_families(
+    start: State,
+    target: State,
+    lim: &DofLimits,
+    dir: f64,
+    inv_j: f64,
+    inv_a: f64,
+) -> [bool; 3] {
+    let (a0n, afn) = (dir * start.a, dir * target.a);
+    if !(a0n >= 0.0 && afn <= 0.0) {
+        return [true; 3];
+    }
+    let u_min = (dir * start.v + 0.5 * a0n * a0n * inv_j).max(dir * target.v + 0.5 * afn * afn * inv_j);
+    if !(u_min - 0.5 * a0n * afn * inv_j >= 0.0) {
+        return [true; 3];
+    }
+    let vmax = lim.v_max;
+    let amax2 = lim.a_max * lim.a_max;
+    let th1 = dir * start.v + (amax2 - 0.5 * a0n * a0n) * inv_j;
+    let th2 = dir * target.v + (amax2 - 0.5 * afn * afn) * inv_j;
+    // u-ranges: none [u_min, t_a], one hold [t_a, t_b], both [t_b, v_max].
+    let t_a = th1.min(th2).min(vmax).max(u_min);
+    let t_b = th1.max(th2).min(vmax).max(u_min);
+    let dpn = dir * (target.p - start.p);
+    let scale = vmax * (lim.a_max * inv_j + vmax * inv_a);
+    // dp - D(u) at the dir-normalised peak velocity u, and the margin there.
+    let off = |u: f64| {
+        let d = dir * zero_cruise_distance(start, target, lim, dir, dir * u);
+        (dpn - d, 1e-6 * (dpn.abs() + d.abs() + scale))
+    };
+    let (ea, ma) = off(t_a);
+    if ea < -ma {
+        // dp < D(t_a): only the family without holds, and only if dp >= D(u_min).
+        let (e0, m0) = off(u_min);
+        return [!(e0 < -m0), false, false];
+    }
+    if !(ea > ma) {
+        // dp at D(t_a) (or a NaN): every family.
+        return [true; 3];
+    }
+    // dp > D(t_a): a hold in one half at least.
+    let (eb, mb) = off(t_b);
+    [false, !(eb > mb), !(eb < -mb)]
 }
