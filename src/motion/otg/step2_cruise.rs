@@ -78,6 +78,17 @@ impl Halves {
     /// Inlined into the scan and the regula falsi: a call cost ~15 instructions of ~130.
     #[inline(always)]
     fn g(&self, k: &Speed, u: f64, t_s: f64, dp: f64) -> (f64, f64) {
+        let (g, cruise, _) = self.g_slope(k, u, t_s, dp);
+        (g, cruise)
+    }
+
+    /// `g` with its derivative: (g(u), cruise time, g'(u)). Differentiating the closed form, a
+    /// half's distance D1 has D1' = u t1' + x / 2j (t1' = 1 / (s1 x) is the change of its
+    /// duration; x = a_max in a hold, which lengthens by du / a_max), likewise the second half,
+    /// and the cruise u (T - t1 - t2) contributes T - t1 - t2 - u (t1' + t2'): so
+    /// g'(u) = cruise + (|x| + |y|) / 2j, i.e. cruise + (tb + tc) / 2.
+    #[inline(always)]
+    fn g_slope(&self, k: &Speed, u: f64, t_s: f64, dp: f64) -> (f64, f64, f64) {
         let (j1, j2) = (self.s1 * self.j, self.s2 * self.j);
         let amax2 = self.a_max * self.a_max;
         // Half 1: jerk j1 for ta to the peak x, hold h at x, jerk -j1 for tb to (u, 0).
@@ -106,7 +117,7 @@ impl Halves {
             + tc * (u + tc * tc * k.j2_6)
             + h2 * (vc + 0.5 * h2 * y)
             + td * (vh2 + td * (0.5 * y - td * k.j2_6));
-        (p - dp, cruise)
+        (p - dp, cruise, cruise + 0.5 * (tb + tc))
     }
 
     /// `g` by integrating the phases the build uses (for long cruises, see `LONG_CRUISE`);
@@ -240,7 +251,10 @@ pub fn by_cruise_velocity_into(
     if t_s * t_s * lim.a_max > LONG_CRUISE {
         search.run(us, |u| h.g_integrated(u, t_s, dp), prof)
     } else {
-        search.run(us, |u| h.g(&k, u, t_s, dp), prof)
+        // Halves in opposite directions (accelerate, cruise, decelerate or the mirror): Newton
+        // from the end where it converges monotonically, the scan below when it does not.
+        (s1 != s2 && search.newton(if s1 > 0.0 { lo } else { hi }, lo, hi, |u| h.g_slope(&k, u, t_s, dp), prof))
+            || search.run(us, |u| h.g(&k, u, t_s, dp), prof)
     }
 }
 
@@ -254,6 +268,61 @@ struct Search<'a> {
 }
 
 impl Search<'_> {
+    /// Newton on g from `u0` (`lo` or `hi`) for halves in opposite directions; false when it
+    /// does not apply or converge (the caller then scans as for every other pair).
+    ///
+    /// With s1 = +1, s2 = -1, both halves lengthen with u (t1' = 1/x, t2' = 1/y), so the cruise
+    /// falls with u and g'' = -(t1' + t2') + (x' + y') / 2j = -(3/4) (1/x + 1/y) < 0 (x' = j / 2x
+    /// below the hold threshold; in a hold x' = 0 and t1' = 1 / a_max): g is concave, and it rises
+    /// wherever the cruise is non-negative (g' = cruise + (|x| + |y|) / 2j), which is an interval
+    /// [lo, alpha]. From lo with g(lo) < 0, Newton's tangents lie above the concave g, so the
+    /// iterates rise monotonically to the first root and stay below it — the root the scan's
+    /// first sign change brackets (g < 0 before it). The mirror pair (s1 = -1, s2 = +1) has g
+    /// convex and the cruise rising, and Newton from hi with g(hi) > 0 falls monotonically to
+    /// the last root, the only one with a non-negative cruise (below it g' < 0, so the cruise is
+    /// negative). Whatever else happens (wrong sign at the start, a non-positive slope, a step
+    /// out of [lo, hi], no convergence in 12 steps, or a candidate that does not build) leaves
+    /// it to the scan.
+    fn newton(
+        &self,
+        u0: f64,
+        lo: f64,
+        hi: f64,
+        g: impl Fn(f64) -> (f64, f64, f64),
+        prof: &mut Profile,
+    ) -> bool {
+        let (t_s, lim, h) = (self.t_s, self.lim, self.halves);
+        let dp = self.target.p - self.start.p;
+        let tol = 1e-12 * (dp.abs() + (lo.abs() + hi.abs()) * t_s);
+        let from_below = u0 == lo;
+        let mut u = u0;
+        for step in 0..12 {
+            let (gu, _, slope) = g(u);
+            if gu.abs() <= tol {
+                let make = |u: f64, _: f64| h.phases(u, t_s);
+                return build_refined_into(
+                    self.start,
+                    self.target,
+                    lim,
+                    (u, 0.0, false),
+                    false,
+                    lim.v_max,
+                    &make,
+                    prof,
+                ) && lasts(prof, t_s);
+            }
+            if (step == 0 && (gu < 0.0) != from_below) || !(slope > 0.0) {
+                return false;
+            }
+            let next = u - gu / slope;
+            if !(next >= lo && next <= hi) {
+                return false;
+            }
+            u = next;
+        }
+        false
+    }
+
     fn run(&self, us: &[f64], g: impl Fn(f64) -> (f64, f64), prof: &mut Profile) -> bool {
         let (t_s, lim, h) = (self.t_s, self.lim, self.halves);
         let dp = self.target.p - self.start.p;
