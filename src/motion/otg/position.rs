@@ -431,11 +431,8 @@ fn step1_families(
         }
         // Which of the four zero-cruise families below can hold a profile (all of them unless
         // the distance test of `zero_cruise_families` decides).
-        let [try_none, try_one_hold, try_both] = if exhaustive {
-            [true; 3]
-        } else {
-            zero_cruise_families(start, target, lim, dir, inv_j, inv_a)
-        };
+        let [try_none, try_one_hold, try_both] =
+            if exhaustive { [true; 3] } else { zero_cruise_families(start, target, lim, dir, inv_j, inv_a) };
         // No velocity limit, neither acceleration limit: peaks x = a1, y = a2, with
         // x^2 - y^2 = kk (the velocity condition). Both within ±a_max, so |kk| <= a_max^2 and
         // |x| <= sqrt(a_max^2 + kk): no polynomial to solve otherwise, and a tighter interval
@@ -636,7 +633,8 @@ fn zero_cruise_families(
         return [true; 3];
     }
     let u_min = (dir * start.v + 0.5 * a0n * a0n * inv_j).max(dir * target.v + 0.5 * afn * afn * inv_j);
-    if !(u_min - 0.5 * a0n * afn * inv_j >= 0.0) {
+    let slope_factor = u_min - 0.5 * a0n * afn * inv_j;
+    if slope_factor.is_nan() || slope_factor < 0.0 {
         return [true; 3];
     }
     let vmax = lim.v_max;
@@ -648,22 +646,28 @@ fn zero_cruise_families(
     let t_b = th1.max(th2).min(vmax).max(u_min);
     let dpn = dir * (target.p - start.p);
     let scale = vmax * (lim.a_max * inv_j + vmax * inv_a);
-    // dp - D(u) at the dir-normalised peak velocity u, and the margin there.
+    // dp - D(u) at the dir-normalised peak velocity u, and the margin there (NaN when either
+    // is not finite: then no family is ruled out).
     let off = |u: f64| {
         let d = dir * zero_cruise_distance(start, target, lim, dir, dir * u);
-        (dpn - d, 1e-6 * (dpn.abs() + d.abs() + scale))
+        let e = dpn - d;
+        if e.is_finite() && d.is_finite() {
+            (e, 1e-6 * (dpn.abs() + d.abs() + scale))
+        } else {
+            (f64::NAN, 0.0)
+        }
     };
     let (ea, ma) = off(t_a);
     if ea < -ma {
         // dp < D(t_a): only the family without holds, and only if dp >= D(u_min).
         let (e0, m0) = off(u_min);
-        return [!(e0 < -m0), false, false];
+        return [e0.is_nan() || e0 >= -m0, false, false];
     }
-    if !(ea > ma) {
+    if ea.is_nan() || ea <= ma {
         // dp at D(t_a) (or a NaN): every family.
         return [true; 3];
     }
     // dp > D(t_a): a hold in one half at least.
     let (eb, mb) = off(t_b);
-    [false, !(eb > mb), !(eb < -mb)]
+    [false, eb.is_nan() || eb <= mb, eb.is_nan() || eb >= -mb]
 }

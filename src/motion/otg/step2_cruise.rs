@@ -253,7 +253,8 @@ pub fn by_cruise_velocity_into(
     } else {
         // Halves in opposite directions (accelerate, cruise, decelerate or the mirror): Newton
         // from the end where it converges monotonically, the scan below when it does not.
-        (s1 != s2 && search.newton(if s1 > 0.0 { lo } else { hi }, lo, hi, |u| h.g_slope(&k, u, t_s, dp), prof))
+        (s1 != s2
+            && search.newton(if s1 > 0.0 { lo } else { hi }, lo, hi, |u| h.g_slope(&k, u, t_s, dp), prof))
             || search.run(us, |u| h.g(&k, u, t_s, dp), prof)
     }
 }
@@ -311,7 +312,7 @@ impl Search<'_> {
                     prof,
                 ) && lasts(prof, t_s);
             }
-            if (step == 0 && (gu < 0.0) != from_below) || !(slope > 0.0) {
+            if (step == 0 && (gu < 0.0) != from_below) || slope.is_nan() || slope <= 0.0 {
                 return false;
             }
             let next = u - gu / slope;
