@@ -253,9 +253,13 @@ pub fn by_cruise_velocity_into(
     } else {
         // Halves in opposite directions (accelerate, cruise, decelerate or the mirror): Newton
         // from the end where it converges monotonically, the scan below when it does not.
-        (s1 != s2
-            && search.newton(if s1 > 0.0 { lo } else { hi }, lo, hi, |u| h.g_slope(&k, u, t_s, dp), prof))
-            || search.run(us, |u| h.g(&k, u, t_s, dp), prof)
+        if s1 != s2
+            && let Some(found) =
+                search.newton(if s1 > 0.0 { lo } else { hi }, lo, hi, |u| h.g_slope(&k, u, t_s, dp), prof)
+        {
+            return found;
+        }
+        search.run(us, |u| h.g(&k, u, t_s, dp), prof)
     }
 }
 
@@ -269,8 +273,9 @@ struct Search<'a> {
 }
 
 impl Search<'_> {
-    /// Newton on g from `u0` (`lo` or `hi`) for halves in opposite directions; false when it
-    /// does not apply or converge (the caller then scans as for every other pair).
+    /// Newton on g from `u0` (`lo` or `hi`) for halves in opposite directions: whether a valid
+    /// profile was found, or None when it does not apply or converge (the caller then scans as
+    /// for every other pair).
     ///
     /// With s1 = +1, s2 = -1, both halves lengthen with u (t1' = 1/x, t2' = 1/y), so the cruise
     /// falls with u and g'' = -(t1' + t2') + (x' + y') / 2j = -(3/4) (1/x + 1/y) < 0 (x' = j / 2x
@@ -283,7 +288,15 @@ impl Search<'_> {
     /// the last root, the only one with a non-negative cruise (below it g' < 0, so the cruise is
     /// negative). Whatever else happens (wrong sign at the start, a non-positive slope, a step
     /// out of [lo, hi], no convergence in 12 steps, or a candidate that does not build) leaves
-    /// it to the scan.
+    /// it to the scan — except a start of the wrong sign by more than `margin`: then |g| >
+    /// `margin` on the whole of the cruise's interval (g is monotone there). A valid profile
+    /// needs a cruise of at least -1e-9 (1 + T) (`lasts`) and its final position within
+    /// max(5e-9, the rounding floor 16 eps path) of the target, i.e. |g| below that plus
+    /// |u| 1e-9 (1 + T) for a clamped cruise; a u with such a cruise outside the interval lies
+    /// within a_max 1e-9 (1 + T) / 2 of its end (the cruise changes at rate 1/|x| + 1/|y| >=
+    /// 2 / a_max), where |g'| <= a_max / j + 1 + T, so g there still exceeds `margin` less
+    /// 1e-9 (1 + T) a_max (a_max / j + 1 + T). `margin` is 1e-6 of these scales, so no valid
+    /// profile has these directions and the scan is skipped (Some(false)).
     fn newton(
         &self,
         u0: f64,
@@ -291,17 +304,23 @@ impl Search<'_> {
         hi: f64,
         g: impl Fn(f64) -> (f64, f64, f64),
         prof: &mut Profile,
-    ) -> bool {
+    ) -> Option<bool> {
         let (t_s, lim, h) = (self.t_s, self.lim, self.halves);
         let dp = self.target.p - self.start.p;
         let tol = 1e-12 * (dp.abs() + (lo.abs() + hi.abs()) * t_s);
+        let (t1, p_scale) = (1.0 + t_s, self.start.p.abs() + self.target.p.abs());
+        let margin = 1e-6
+            * (t1 * lim.a_max * (lim.a_max / lim.j_max + t1)
+                + 1.0
+                + p_scale
+                + t1 * (lim.v_max + lim.a_max * t1));
         let from_below = u0 == lo;
         let mut u = u0;
         for step in 0..12 {
             let (gu, _, slope) = g(u);
             if gu.abs() <= tol {
                 let make = |u: f64, _: f64| h.phases(u, t_s);
-                return build_refined_into(
+                let built = build_refined_into(
                     self.start,
                     self.target,
                     lim,
@@ -311,17 +330,21 @@ impl Search<'_> {
                     &make,
                     prof,
                 ) && lasts(prof, t_s);
+                return built.then_some(true);
             }
-            if (step == 0 && (gu < 0.0) != from_below) || slope.is_nan() || slope <= 0.0 {
-                return false;
+            if step == 0 && (gu < 0.0) != from_below {
+                return (gu.abs() > margin).then_some(false);
+            }
+            if slope.is_nan() || slope <= 0.0 {
+                return None;
             }
             let next = u - gu / slope;
             if !(next >= lo && next <= hi) {
-                return false;
+                return None;
             }
             u = next;
         }
-        false
+        None
     }
 
     fn run(&self, us: &[f64], g: impl Fn(f64) -> (f64, f64), prof: &mut Profile) -> bool {
