@@ -13,23 +13,30 @@ use orbitrig::config::plan_file::{
     read_plan_file, render, sealed_plan, to_json_text, verify_plan_file, write_plan_file, write_sealed_plan,
 };
 use orbitrig::config::robot::load_robot;
-use orbitrig::config::scenario::load_scenario;
+use orbitrig::config::scenario::{Scenario, load_scenario};
 use orbitrig::model::dynamics::Dynamics;
 use orbitrig::model::{JointVector, Robot};
-use orbitrig::plan::Planner;
+use orbitrig::plan::{PlanOutcome, Planner};
 use serde_json::Value;
 
 const SCENARIO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/config/scenarios/example1.toml");
 const N_DIS: usize = 60;
 
-/// Plans `scenario` at N_dis = 60 and returns the plan file.
-fn plan(scenario: &Path) -> PlanFile {
+/// What sealing a plan of `scenario` takes: the scenario, the robot, the plan at N_dis =
+/// 60 and the two files' identities.
+fn planned(scenario: &Path) -> (Scenario, Robot, PlanOutcome, FileIdentity, FileIdentity) {
     let s = load_scenario(scenario).unwrap();
     let robot = load_robot(&s.robot_file).unwrap();
     let outcome =
         Planner::new(&robot, &s.motion, s.t_p_s, s.tolerances, s.planner).plan_fixed(N_DIS).unwrap();
     let sid = FileIdentity::of(scenario, &std::fs::read(scenario).unwrap());
     let rid = FileIdentity::of(&s.robot_file, &std::fs::read(&s.robot_file).unwrap());
+    (s, robot, outcome, sid, rid)
+}
+
+/// Plans `scenario` at N_dis = 60 and returns the plan file.
+fn plan(scenario: &Path) -> PlanFile {
+    let (s, robot, outcome, sid, rid) = planned(scenario);
     plan_file_from_outcome(&outcome, &s, &robot, &sid, &rid).unwrap()
 }
 
@@ -174,13 +181,7 @@ fn same_input_gives_a_byte_identical_plan_that_round_trips() {
 fn one_seal_gives_the_file_and_the_text_of_sealing_then_writing() {
     // `orbitrig plan` seals once and writes the text of that pass: it must be the file
     // `plan_file_from_outcome` seals and the bytes `write_plan_file` writes for it.
-    let scenario = Path::new(SCENARIO);
-    let s = load_scenario(scenario).unwrap();
-    let robot = load_robot(&s.robot_file).unwrap();
-    let outcome =
-        Planner::new(&robot, &s.motion, s.t_p_s, s.tolerances, s.planner).plan_fixed(N_DIS).unwrap();
-    let sid = FileIdentity::of(scenario, &std::fs::read(scenario).unwrap());
-    let rid = FileIdentity::of(&s.robot_file, &std::fs::read(&s.robot_file).unwrap());
+    let (s, robot, outcome, sid, rid) = planned(Path::new(SCENARIO));
     let file = plan_file_from_outcome(&outcome, &s, &robot, &sid, &rid).unwrap();
     let sealed = sealed_plan(&outcome, &s, &robot, &sid, &rid, None).unwrap();
     assert_eq!(sealed.file, file);
@@ -223,13 +224,7 @@ impl std::io::Write for FullDisk {
 
 #[test]
 fn a_failed_write_is_an_error_and_an_uncommitted_file_leaves_the_old_one() {
-    let scenario = Path::new(SCENARIO);
-    let s = load_scenario(scenario).unwrap();
-    let robot = load_robot(&s.robot_file).unwrap();
-    let outcome =
-        Planner::new(&robot, &s.motion, s.t_p_s, s.tolerances, s.planner).plan_fixed(N_DIS).unwrap();
-    let sid = FileIdentity::of(scenario, &std::fs::read(scenario).unwrap());
-    let rid = FileIdentity::of(&s.robot_file, &std::fs::read(&s.robot_file).unwrap());
+    let (s, robot, outcome, sid, rid) = planned(Path::new(SCENARIO));
     // A disk that fills up part way through the big sections, and one at the very end.
     let size = sealed_plan(&outcome, &s, &robot, &sid, &rid, None).unwrap().text.len();
     for room in [100_000, size - 1] {

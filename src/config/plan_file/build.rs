@@ -6,7 +6,7 @@ use std::path::Path;
 use sha2::{Digest, Sha256};
 
 use super::json::NotFinite;
-use super::seal::{SealError, seal, seal_into, seal_text};
+use super::seal::{SealError, seal, seal_into};
 use super::{
     AxisRecord, Baselines, BranchRouteRecord, CandidateRecord, ComparisonRecord, DecouplingRecord,
     ErrorsRecord, FileRecord, MetricsRecord, PLAN_FORMAT, PathNodeRecord, PathRecord, PlanFile,
@@ -249,11 +249,12 @@ pub fn sealed_plan(
     robot_id: &FileIdentity,
     singular: Option<&SingularSummary>,
 ) -> Result<SealedPlan, NotFinite> {
-    let mut file = unsealed(outcome, scenario, robot, scenario_id, robot_id);
-    if let Some(s) = singular {
-        file.singular = Some(singular_record(s));
-    }
-    let (file, text) = seal_text(file)?;
+    let mut text = Vec::new();
+    let file = write_sealed_plan(outcome, scenario, robot, scenario_id, robot_id, singular, &mut text)
+        .map_err(|e| match e {
+            SealError::NotFinite(e) => e,
+            SealError::Io(e) => unreachable!("a Vec takes every write: {e}"),
+        })?;
     Ok(SealedPlan { file, text })
 }
 

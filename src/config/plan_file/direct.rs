@@ -157,11 +157,6 @@ impl<'a> BigSections<'a> {
         [self.sections[0].0, self.sections[1].0]
     }
 
-    /// A generous size of either form of both sections, in bytes (about 20 a number).
-    pub(super) fn size_hint(&self) -> usize {
-        self.sections.iter().flat_map(|(_, c)| c).map(|(_, c)| 26 * c.numbers() + 64).sum()
-    }
-
     /// Each section's canonical JSON (`{"key":[…],…}`), in order.
     pub(super) fn canonical(&self) -> [Vec<u8>; 2] {
         self.sections.each_ref().map(|(_, children)| {
@@ -259,7 +254,6 @@ mod tests {
             big.pretty_entries_into(&mut text, |_| {});
             text.extend_from_slice(b"\n}\n");
             assert_eq!(String::from_utf8(text).unwrap(), String::from_utf8(render_bytes(&v)).unwrap(), "{n}");
-            assert!(2 * c[0].len() < big.size_hint());
         }
     }
 

@@ -18,18 +18,12 @@ use super::json::{NotFinite, UNHASHED, find_null, object_sha256, to_value};
 use super::render::{self, Rendered};
 use super::{PlanFile, TrajectoryRecord, WrenchRecord};
 
-/// Fills in the section hashes and the checksum.
+/// Fills in the section hashes and the checksum (the text is rendered and dropped).
 pub(super) fn seal(file: PlanFile) -> Result<PlanFile, NotFinite> {
-    seal_text(file).map(|(f, _)| f)
-}
-
-/// As [`seal`], with the text of the sealed file (what `write_plan_file` writes for it).
-pub(super) fn seal_text(file: PlanFile) -> Result<(PlanFile, Vec<u8>), NotFinite> {
-    match seal_maybe_into(file, None) {
-        Ok(sealed) => Ok(sealed),
-        Err(SealError::NotFinite(e)) => Err(e),
-        Err(SealError::Io(_)) => unreachable!("nothing is written without a writer"),
-    }
+    seal_into(file, &mut std::io::sink()).map_err(|e| match e {
+        SealError::NotFinite(e) => e,
+        SealError::Io(e) => unreachable!("the sink takes every write: {e}"),
+    })
 }
 
 /// Why a plan file was not sealed into a writer.
@@ -43,22 +37,12 @@ pub enum SealError {
     Io(#[from] std::io::Error),
 }
 
-/// As [`seal`], the text written to `out` as it is rendered (a writer to a file gets it
-/// in pieces of about [`SPILL_BYTES`], never the whole text in memory: on this VM every
-/// fresh page of a 1 MB buffer costs a page fault of several µs). Nothing is written if
-/// a value is not finite.
-pub(super) fn seal_into(file: PlanFile, out: &mut dyn Write) -> Result<PlanFile, SealError> {
-    seal_maybe_into(file, Some(out)).map(|(file, _)| file)
-}
-
-/// Bytes of text held before they go to the writer.
-const SPILL_BYTES: usize = 64 * 1024;
-
-/// [`seal_text`] without `out`, [`seal_into`] with it (then the text returned is empty).
-fn seal_maybe_into(
-    mut file: PlanFile,
-    out: Option<&mut dyn Write>,
-) -> Result<(PlanFile, Vec<u8>), SealError> {
+/// Fills in the section hashes and the checksum and writes the file's text (what
+/// `write_plan_file` writes for it) to `out` as it is rendered, in pieces of about
+/// [`SPILL_BYTES`], never the whole text in memory: on this VM every fresh page of a
+/// 1 MB buffer costs a page fault of several µs. Nothing is written if a value is not
+/// finite.
+pub(super) fn seal_into(mut file: PlanFile, out: &mut dyn Write) -> Result<PlanFile, SealError> {
     let trajectory = std::mem::take(&mut file.trajectory);
     let wrench = std::mem::take(&mut file.wrench);
     let sealed = match BigSections::of(&trajectory, &wrench) {
@@ -66,18 +50,16 @@ fn seal_maybe_into(
         None => {
             (file.trajectory, file.wrench) = (trajectory, wrench);
             let (file, text) = seal_general(file)?;
-            return match out {
-                Some(w) => {
-                    w.write_all(&text)?;
-                    Ok((file, Vec::new()))
-                }
-                None => Ok((file, text)),
-            };
+            out.write_all(&text)?;
+            return Ok(file);
         }
     };
     (file.trajectory, file.wrench) = (trajectory, wrench);
-    sealed.map(|text| (file, text))
+    sealed.map(|()| file)
 }
+
+/// Bytes of text held before they go to the writer.
+const SPILL_BYTES: usize = 64 * 1024;
 
 /// The whole file as one `Value` tree: every section rendered both ways, hashed, joined.
 fn seal_general(mut file: PlanFile) -> Result<(PlanFile, Vec<u8>), NotFinite> {
@@ -115,11 +97,7 @@ fn seal_records(file: &mut PlanFile, canon: &[(&str, &[u8])]) -> (Rendered, Rend
 /// The common case: `file` without its trajectory and wrench (taken out into `big`) as a
 /// tree of the small sections, the big ones rendered on their own. Fills in the hashes
 /// and the checksum of `file` and returns its text.
-fn seal_split(
-    file: &mut PlanFile,
-    big: &BigSections<'_>,
-    mut out: Option<&mut dyn Write>,
-) -> Result<Vec<u8>, SealError> {
+fn seal_split(file: &mut PlanFile, big: &BigSections<'_>, out: &mut dyn Write) -> Result<(), SealError> {
     debug_assert!(file.trajectory == TrajectoryRecord::default() && file.wrench == WrenchRecord::default());
     std::thread::scope(|s| {
         // The big sections' canonical form and hashes, beside the rest.
@@ -143,22 +121,17 @@ fn seal_split(
         // big ones, then the big ones, then the seal records.
         let head: Vec<(&str, &[u8])> = small.iter().map(|(k, r)| (*k, r.pretty.as_slice())).collect();
         let head_len = head.iter().map(|(k, p)| k.len() + p.len() + 8).sum::<usize>();
-        let mut text = Vec::with_capacity(match out {
-            Some(_) => head_len + 2 * SPILL_BYTES,
-            None => big.size_hint() + head_len + 4096,
-        });
+        let mut text = Vec::with_capacity(head_len + 2 * SPILL_BYTES);
         render::entries_into(&mut text, &head);
         debug_assert!(head.iter().all(|(k, _)| render::reads_before(k, t)));
         text.extend_from_slice(b",\n");
-        // With a writer, the text goes to it in pieces; its first error is kept and
-        // returned once the rendering is done (nothing is written after it).
+        // The text goes to the writer in pieces; its first error is kept and returned
+        // once the rendering is done (nothing is written after it).
         let mut failed: Option<std::io::Error> = None;
         big.pretty_entries_into(&mut text, |buf| {
-            if let Some(w) = out.as_mut()
-                && buf.len() >= SPILL_BYTES
-            {
+            if buf.len() >= SPILL_BYTES {
                 if failed.is_none()
-                    && let Err(e) = w.write_all(buf)
+                    && let Err(e) = out.write_all(buf)
                 {
                     failed = Some(e);
                 }
@@ -185,12 +158,6 @@ fn seal_split(
         if let Some(e) = failed {
             return Err(e.into());
         }
-        match out {
-            Some(w) => {
-                w.write_all(&text)?;
-                Ok(Vec::new())
-            }
-            None => Ok(text),
-        }
+        Ok(out.write_all(&text)?)
     })
 }
