@@ -31,9 +31,9 @@ fn piped_serve_and_bridge_logs_have_no_colour_codes() {
     );
     wait_for_daemon(&p, &mut daemon);
     std::thread::sleep(Duration::from_millis(500));
-    mock.interrupt();
+    mock.signal("INT");
     let m = mock.wait(Duration::from_secs(30));
-    daemon.interrupt();
+    daemon.signal("INT");
     let d = daemon.wait(Duration::from_secs(60));
     let log = text(&d.stderr);
     // There is a log to look at: the start-up line and the RT report at least.
@@ -67,7 +67,7 @@ fn a_piped_kuka_bridge_log_has_no_colour_codes() {
             .env("RUST_LOG", "info"),
     );
     std::thread::sleep(Duration::from_secs(2));
-    bridge.interrupt();
+    bridge.signal("INT");
     let o = bridge.wait(Duration::from_secs(30));
     let log = text(&o.stderr);
     assert!(log.contains("INFO") && log.contains("waiting for the KRC"), "{log}");

@@ -9,5 +9,7 @@ mod logs;
 mod messages;
 mod output;
 mod readme;
+#[path = "../runtime_support/mod.rs"]
+mod runtime_support;
 mod support;
 mod systemd;

@@ -101,7 +101,7 @@ fn a_long_rejection_is_cut_at_a_word_and_the_log_keeps_it_whole() {
         .args(["ctl", "--prefix", &p, "load", &argument])
         .output()
         .unwrap();
-    daemon.interrupt();
+    daemon.signal("INT");
     let d = daemon.wait(Duration::from_secs(60));
     let line = error_line(&o);
     let reply = line.strip_prefix("error: rejected while idle: ").unwrap_or_else(|| panic!("{line}"));

@@ -87,7 +87,7 @@ fn report_prints_units_and_sensible_digits_and_says_where_the_figures_are() {
     );
     let d = daemon.wait(Duration::from_secs(300));
     assert!(d.status.success(), "{}", text(&d.stderr));
-    mock.interrupt();
+    mock.signal("INT");
     let _ = mock.wait(Duration::from_secs(30));
 
     let o = orbitrig_in(dir.path(), &["report", "run.csv"]);

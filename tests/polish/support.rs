@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 pub const ORBITRIG: &str = env!("CARGO_BIN_EXE_orbitrig");
@@ -27,54 +27,8 @@ pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
-/// A child killed (SIGKILL) and reaped when dropped, unless waited for.
-pub struct Guard {
-    pub child: Option<Child>,
-    pub name: &'static str,
-}
-
-impl Guard {
-    pub fn spawn(name: &'static str, cmd: &mut Command) -> Self {
-        let child = cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
-        Self { child: Some(child), name }
-    }
-
-    pub fn pid(&self) -> u32 {
-        self.child.as_ref().map_or(0, |c| c.id())
-    }
-
-    /// SIGINT (the daemon and the mock stop cleanly and print their reports).
-    pub fn interrupt(&self) {
-        let ok = Command::new("kill").arg("-INT").arg(self.pid().to_string()).status().unwrap();
-        assert!(ok.success(), "kill -INT {}", self.name);
-    }
-
-    /// Waits for exit, at most `limit` (a hang guard, not a timing assertion).
-    pub fn wait(mut self, limit: Duration) -> Output {
-        let mut child = self.child.take().unwrap();
-        let end = Instant::now() + limit;
-        loop {
-            if child.try_wait().unwrap().is_some() {
-                return child.wait_with_output().unwrap();
-            }
-            if Instant::now() > end {
-                let _ = child.kill();
-                let out = child.wait_with_output().unwrap();
-                panic!("{} hung; stderr:\n{}", self.name, text(&out.stderr));
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    }
-}
-
-impl Drop for Guard {
-    fn drop(&mut self) {
-        if let Some(mut c) = self.child.take() {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
+/// Children killed on every exit path: the runtime tests' guard.
+pub use crate::runtime_support::Guard;
 
 /// Waits until a daemon on `prefix` publishes its status (`orbitrig status` succeeds).
 pub fn wait_for_daemon(prefix: &str, daemon: &mut Guard) {

@@ -8,30 +8,11 @@ use std::process::Command;
 use std::time::Duration;
 
 use super::support::{BRIDGE_MOCK, Guard, ORBITRIG, daemon_config, prefix, root, text, wait_for_daemon};
+use crate::runtime_support::{unit_section, unit_value};
 
-/// `key -> values` of one section of a unit (a key may repeat).
+/// `key -> values` of the section `[name]` of `unit` in `systemd/`.
 fn section(unit: &str, name: &str) -> HashMap<String, Vec<String>> {
-    let text = std::fs::read_to_string(root().join("systemd").join(unit)).unwrap();
-    let mut out: HashMap<String, Vec<String>> = HashMap::new();
-    let mut inside = false;
-    for line in text.lines().map(str::trim) {
-        if line.starts_with('[') {
-            inside = line == format!("[{name}]");
-        } else if inside
-            && !line.starts_with('#')
-            && let Some((k, v)) = line.split_once('=')
-        {
-            out.entry(k.to_string()).or_default().push(v.to_string());
-        }
-    }
-    out
-}
-
-fn one<'a>(s: &'a HashMap<String, Vec<String>>, key: &str) -> &'a str {
-    match s.get(key).map(Vec::as_slice) {
-        Some([v]) => v,
-        other => panic!("{key}: {other:?}"),
-    }
+    unit_section(&std::fs::read_to_string(root().join("systemd").join(unit)).unwrap(), name)
 }
 
 /// systemd's time spans as the units write them: `2s`, `300s`, `5min`.
@@ -47,7 +28,7 @@ fn seconds(v: &str) -> f64 {
 
 /// `orbitrig`'s (or the mock's) own parser on a unit's `ExecStart=`, run in parse-only mode.
 fn parsed_exec_start(unit: &str) -> String {
-    let exec = one(&section(unit, "Service"), "ExecStart").to_string();
+    let exec = unit_value(&section(unit, "Service"), "ExecStart").to_string();
     let mut words = exec.split_whitespace();
     let program = words.next().unwrap();
     let binary = match program {
@@ -64,37 +45,37 @@ fn parsed_exec_start(unit: &str) -> String {
 fn a_unit_that_keeps_failing_ends_failed_and_is_reported() {
     for unit in ["orbitrig.service", "orbitrig-bridge-mock.service"] {
         let (u, s) = (section(unit, "Unit"), section(unit, "Service"));
-        assert_eq!(one(&s, "Restart"), "on-failure", "{unit}");
-        let interval = seconds(one(&u, "StartLimitIntervalSec"));
-        let burst: f64 = one(&u, "StartLimitBurst").parse().unwrap();
+        assert_eq!(unit_value(&s, "Restart"), "on-failure", "{unit}");
+        let interval = seconds(unit_value(&u, "StartLimitIntervalSec"));
+        let burst: f64 = unit_value(&u, "StartLimitBurst").parse().unwrap();
         assert!(burst >= 2.0, "{unit}: one failure alone must not end it");
         // A process that fails right after it started (for the daemon: the watchdog kills it
         // one WatchdogSec after its last ping) comes back every RestartSec + that: the limit
         // must be reached within the interval, or it restarts forever.
         let watchdog = s.get("WatchdogSec").map_or(0.0, |v| seconds(&v[0]));
-        let cycle = seconds(one(&s, "RestartSec")) + watchdog;
+        let cycle = seconds(unit_value(&s, "RestartSec")) + watchdog;
         assert!(
             burst * cycle < interval,
             "{unit}: {burst} restarts every {cycle} s never exhaust {interval} s"
         );
-        assert_eq!(one(&u, "OnFailure"), "orbitrig-failure@%N.service", "{unit}");
+        assert_eq!(unit_value(&u, "OnFailure"), "orbitrig-failure@%N.service", "{unit}");
     }
     // The failure report: a one-shot template that logs at priority crit and runs the rig's hook.
     let f = section("orbitrig-failure@.service", "Service");
-    assert_eq!(one(&f, "Type"), "oneshot");
+    assert_eq!(unit_value(&f, "Type"), "oneshot");
     let exec = &f["ExecStart"];
     assert!(exec.iter().any(|e| e.contains("<2>%i.service failed")), "{exec:?}");
     assert!(exec.iter().any(|e| e.contains("/etc/orbitrig/on-failure")), "{exec:?}");
-    assert_eq!(one(&f, "User"), one(&section("orbitrig.service", "Service"), "User"));
-    assert_eq!(one(&f, "RemoveIPC"), "no", "the same user's iceoryx2 memory must survive this unit");
+    assert_eq!(unit_value(&f, "User"), unit_value(&section("orbitrig.service", "Service"), "User"));
+    assert_eq!(unit_value(&f, "RemoveIPC"), "no", "the same user's iceoryx2 memory must survive this unit");
 }
 
 #[test]
 fn the_controller_is_the_oom_killers_last_choice() {
     for unit in ["orbitrig.service", "orbitrig-bridge-mock.service"] {
         let s = section(unit, "Service");
-        assert_eq!(one(&s, "LimitMEMLOCK"), "infinity", "{unit}");
-        let adj: i32 = one(&s, "OOMScoreAdjust").parse().unwrap();
+        assert_eq!(unit_value(&s, "LimitMEMLOCK"), "infinity", "{unit}");
+        let adj: i32 = unit_value(&s, "OOMScoreAdjust").parse().unwrap();
         assert!((-999..=-500).contains(&adj), "{unit}: OOMScoreAdjust {adj}");
     }
 }
@@ -114,7 +95,7 @@ fn exec_start_never_starts_a_motion_by_itself() {
 #[test]
 fn the_mock_unit_reads_the_daemons_file() {
     let parsed = parsed_exec_start("orbitrig-bridge-mock.service");
-    let daemon = one(&section("orbitrig.service", "Service"), "ExecStart").to_string();
+    let daemon = unit_value(&section("orbitrig.service", "Service"), "ExecStart").to_string();
     let file = daemon.split_whitespace().skip_while(|w| *w != "--config").nth(1).unwrap();
     assert!(parsed.contains(&format!("config: Some(\"{file}\")")), "{parsed}");
     // Nothing the file gives is overridden on the command line.
@@ -141,9 +122,9 @@ fn states_per_setpoint(dir: &Path, config: &Path, prefix: &str, mock_extra: &[&s
     );
     wait_for_daemon(prefix, &mut daemon);
     std::thread::sleep(Duration::from_secs(2));
-    mock.interrupt();
+    mock.signal("INT");
     let m = mock.wait(Duration::from_secs(30));
-    daemon.interrupt();
+    daemon.signal("INT");
     let _ = daemon.wait(Duration::from_secs(60));
     let report: serde_json::Value = serde_json::from_str(text(&m.stdout).trim())
         .unwrap_or_else(|e| panic!("mock report ({e}): {}{}", text(&m.stdout), text(&m.stderr)));

@@ -2,6 +2,7 @@
 //! processes killed on every exit path, and a status reader on the real transport.
 #![allow(dead_code)]
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -396,4 +397,30 @@ pub fn undisturbed(name: &str, mut scenario: impl FnMut() -> Result<(), Disturbe
         }
     }
     panic!("{name}: disturbed 4 times in a row");
+}
+
+/// `key -> values` of the section `[name]` of a systemd unit's text (a key may repeat;
+/// comment lines are skipped).
+pub fn unit_section(text: &str, name: &str) -> HashMap<String, Vec<String>> {
+    let mut out: HashMap<String, Vec<String>> = HashMap::new();
+    let mut inside = false;
+    for line in text.lines().map(str::trim) {
+        if line.starts_with('[') {
+            inside = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) == Some(name);
+        } else if inside
+            && !line.starts_with('#')
+            && let Some((k, v)) = line.split_once('=')
+        {
+            out.entry(k.to_string()).or_default().push(v.to_string());
+        }
+    }
+    out
+}
+
+/// The one value of `key` in a unit section; panics naming the key if it has none or several.
+pub fn unit_value<'a>(section: &'a HashMap<String, Vec<String>>, key: &str) -> &'a str {
+    match section.get(key).map(Vec::as_slice) {
+        Some([v]) => v,
+        other => panic!("{key}: {other:?}"),
+    }
 }

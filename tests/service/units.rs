@@ -3,40 +3,17 @@
 //! they agree with each other and with `config/orbitrig.toml` on what the two processes
 //! must share (user, iceoryx2 configuration, service prefix, RT limits).
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use orbitrig::runtime::config::load_daemon_config;
 
+use crate::runtime_support::{unit_section, unit_value};
+
 const UNITS: [&str; 2] = ["orbitrig.service", "orbitrig-bridge-mock.service"];
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// `key -> values` of a unit's `[Service]` section (a key may repeat).
-fn service_section(text: &str) -> HashMap<String, Vec<String>> {
-    let mut out: HashMap<String, Vec<String>> = HashMap::new();
-    let mut in_service = false;
-    for line in text.lines().map(str::trim) {
-        if line.starts_with('[') {
-            in_service = line == "[Service]";
-        } else if in_service
-            && !line.starts_with('#')
-            && let Some((k, v)) = line.split_once('=')
-        {
-            out.entry(k.to_string()).or_default().push(v.to_string());
-        }
-    }
-    out
-}
-
-fn one<'a>(s: &'a HashMap<String, Vec<String>>, key: &str) -> &'a str {
-    match s.get(key).map(Vec::as_slice) {
-        Some([v]) => v,
-        other => panic!("{key}: {other:?}"),
-    }
 }
 
 fn systemd_analyze() -> Option<PathBuf> {
@@ -95,12 +72,13 @@ fn systemd_analyze_verifies_the_units_and_their_exposure_is_low() {
 
 #[test]
 fn the_units_agree_on_what_daemon_and_bridge_share() {
-    let read = |u: &str| service_section(&std::fs::read_to_string(root().join("systemd").join(u)).unwrap());
+    let read =
+        |u: &str| unit_section(&std::fs::read_to_string(root().join("systemd").join(u)).unwrap(), "Service");
     let (d, b) = (read(UNITS[0]), read(UNITS[1]));
     for key in ["User", "Group", "Environment", "RuntimeDirectory", "RuntimeDirectoryPreserve", "RemoveIPC"] {
         assert_eq!(d.get(key), b.get(key), "{key} differs between the units");
     }
-    assert_eq!(one(&d, "RemoveIPC"), "no");
+    assert_eq!(unit_value(&d, "RemoveIPC"), "no");
     assert!(!d.contains_key("DynamicUser") && !b.contains_key("DynamicUser"));
     // Nothing that would give either side its own /dev/shm or IPC namespace.
     for s in [&d, &b] {
@@ -113,24 +91,24 @@ fn the_units_agree_on_what_daemon_and_bridge_share() {
     let shipped = std::fs::read_to_string(root().join("systemd/iceoryx2.toml")).unwrap();
     let cfg: iceoryx2::prelude::Config = toml::from_str(&shipped).unwrap();
     let iox_root = cfg.global.root_path().to_string();
-    assert!(iox_root.starts_with(&format!("/run/{}/", one(&d, "RuntimeDirectory"))), "{iox_root}");
-    assert!(one(&d, "ReadWritePaths").split_whitespace().any(|p| iox_root.starts_with(p)));
+    assert!(iox_root.starts_with(&format!("/run/{}/", unit_value(&d, "RuntimeDirectory"))), "{iox_root}");
+    assert!(unit_value(&d, "ReadWritePaths").split_whitespace().any(|p| iox_root.starts_with(p)));
     // The RT priority from the shipped config; the bridge reads the same file.
     let config = load_daemon_config(&root().join("config/orbitrig.toml")).unwrap();
-    let exec = one(&d, "ExecStart");
+    let exec = unit_value(&d, "ExecStart");
     assert!(exec.ends_with("serve --config /etc/orbitrig/orbitrig.toml"), "{exec}");
     // The bridge reads the daemon's file (prefix, rate, robot): tests/polish/systemd.rs.
-    let bexec = one(&b, "ExecStart");
+    let bexec = unit_value(&b, "ExecStart");
     assert!(bexec.ends_with("--config /etc/orbitrig/orbitrig.toml"), "{bexec}");
-    let rtprio: i32 = one(&d, "LimitRTPRIO").parse().unwrap();
+    let rtprio: i32 = unit_value(&d, "LimitRTPRIO").parse().unwrap();
     assert!(
         rtprio >= config.rt.fifo_priority,
         "LimitRTPRIO {rtprio} < rt.fifo_priority {}",
         config.rt.fifo_priority
     );
-    assert_eq!(one(&d, "LimitMEMLOCK"), "infinity");
+    assert_eq!(unit_value(&d, "LimitMEMLOCK"), "infinity");
     // Type=notify with a watchdog; the daemon pings at half of it.
-    assert_eq!(one(&d, "Type"), "notify");
-    assert!(one(&d, "WatchdogSec").ends_with('s'));
-    assert_eq!(one(&d, "Restart"), "on-failure");
+    assert_eq!(unit_value(&d, "Type"), "notify");
+    assert!(unit_value(&d, "WatchdogSec").ends_with('s'));
+    assert_eq!(unit_value(&d, "Restart"), "on-failure");
 }
