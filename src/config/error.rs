@@ -147,6 +147,22 @@ impl<'a> Validator<'a> {
         }
     }
 
+    /// An optional count: `default` when absent, else it must lie in `[lo, hi]`.
+    pub fn count_or(
+        &self,
+        key: &str,
+        x: Option<u32>,
+        lo: u32,
+        hi: u32,
+        default: usize,
+    ) -> Result<usize, ConfigError> {
+        match x {
+            None => Ok(default),
+            Some(n) if (lo..=hi).contains(&n) => Ok(n as usize),
+            Some(n) => Err(self.error(key, &format!("must be in [{lo}, {hi}]"), n)),
+        }
+    }
+
     /// Every element of an array must be finite; returns the array.
     pub fn finite_array<const N: usize>(&self, key: &str, values: [f64; N]) -> Result<[f64; N], ConfigError> {
         for (i, v) in values.iter().enumerate() {

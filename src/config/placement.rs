@@ -114,21 +114,6 @@ fn range(
     Ok(Range::new(lo * unit, hi * unit, step))
 }
 
-fn count(
-    v: &Validator<'_>,
-    key: &str,
-    x: Option<u32>,
-    lo: u32,
-    hi: u32,
-    d: usize,
-) -> Result<usize, ConfigError> {
-    match x {
-        None => Ok(d),
-        Some(n) if (lo..=hi).contains(&n) => Ok(n as usize),
-        Some(n) => Err(v.error(key, &format!("must be in [{lo}, {hi}]"), n)),
-    }
-}
-
 fn search(v: &Validator<'_>, f: Option<&SearchFile>, t_p_s: f64) -> Result<SearchSettings, ConfigError> {
     let d = SearchSettings::default();
     let Some(f) = f else { return Ok(d) };
@@ -194,16 +179,21 @@ fn search(v: &Validator<'_>, f: Option<&SearchFile>, t_p_s: f64) -> Result<Searc
         y_m,
         z_m,
         yaw_rad,
-        n_dis: count(v, "placement.search.n_dis", f.n_dis, 2, 10_000, d.n_dis)?,
-        prune_samples: count(
-            v,
+        n_dis: v.count_or("placement.search.n_dis", f.n_dis, 2, 10_000, d.n_dis)?,
+        prune_samples: v.count_or(
             "placement.search.prune_samples",
             f.prune_samples,
             2,
             10_000,
             d.prune_samples,
         )?,
-        refine_starts: count(v, "placement.search.refine_starts", f.refine_starts, 0, 100, d.refine_starts)?,
+        refine_starts: v.count_or(
+            "placement.search.refine_starts",
+            f.refine_starts,
+            0,
+            100,
+            d.refine_starts,
+        )?,
         refine_min_step_fraction: d.refine_min_step_fraction,
         constraints: c,
     };

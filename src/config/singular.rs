@@ -41,21 +41,6 @@ struct GaFile {
     penalty_j: Option<f64>,
 }
 
-fn count(
-    v: &Validator<'_>,
-    key: &str,
-    x: Option<u32>,
-    lo: u32,
-    hi: u32,
-    d: usize,
-) -> Result<usize, ConfigError> {
-    match x {
-        None => Ok(d),
-        Some(n) if (lo..=hi).contains(&n) => Ok(n as usize),
-        Some(n) => Err(v.error(key, &format!("must be in [{lo}, {hi}]"), n)),
-    }
-}
-
 fn real(v: &Validator<'_>, key: &str, x: Option<f64>, lo: f64, hi: f64, d: f64) -> Result<f64, ConfigError> {
     x.map_or(Ok(d), |x| v.in_range(key, x, lo, hi))
 }
@@ -114,19 +99,17 @@ pub(super) fn singular(v: &Validator<'_>, f: Option<&SingularFile>) -> Result<Si
     let pick = |get: fn(&GaFile) -> Option<u32>| g.and_then(get);
     let pickf = |get: fn(&GaFile) -> Option<f64>| g.and_then(get);
     let population =
-        count(v, "singular.ga.population", pick(|g| g.population), 2, MAX_POPULATION, dg.population)?;
+        v.count_or("singular.ga.population", pick(|g| g.population), 2, MAX_POPULATION, dg.population)?;
     let ga = GaSettings {
         population,
-        generations: count(
-            v,
+        generations: v.count_or(
             "singular.ga.generations",
             pick(|g| g.generations),
             1,
             MAX_GENERATIONS,
             dg.generations,
         )?,
-        control_points: count(
-            v,
+        control_points: v.count_or(
             "singular.ga.control_points",
             pick(|g| g.control_points),
             2,
@@ -135,8 +118,7 @@ pub(super) fn singular(v: &Validator<'_>, f: Option<&SingularFile>) -> Result<Si
         )?,
         sigma_range,
         seed: g.and_then(|g| g.seed).unwrap_or(dg.seed),
-        tournament: count(
-            v,
+        tournament: v.count_or(
             "singular.ga.tournament",
             pick(|g| g.tournament),
             1,
@@ -154,7 +136,7 @@ pub(super) fn singular(v: &Validator<'_>, f: Option<&SingularFile>) -> Result<Si
             10.0,
             dg.mutation_sd,
         )?,
-        elite: count(v, "singular.ga.elite", pick(|g| g.elite), 0, population as u32 - 1, dg.elite)?,
+        elite: v.count_or("singular.ga.elite", pick(|g| g.elite), 0, population as u32 - 1, dg.elite)?,
         penalty_j: real(v, "singular.ga.penalty_j", pickf(|g| g.penalty_j), 1e-9, 1e12, dg.penalty_j)?,
     };
     Ok(SingularSettings {
@@ -164,8 +146,7 @@ pub(super) fn singular(v: &Validator<'_>, f: Option<&SingularFile>) -> Result<Si
         lambda_cap,
         lambda_step,
         ga,
-        min_continuous_samples: count(
-            v,
+        min_continuous_samples: v.count_or(
             "singular.min_continuous_samples",
             f.min_continuous_samples,
             2,
