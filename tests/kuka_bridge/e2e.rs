@@ -35,14 +35,26 @@ fn replayed_trajectory() -> (CubicTrack<6>, f64) {
 
 /// How far the measured q is from the replayed path: the smallest largest-joint distance
 /// to the trajectory over plan times from 50 ms before the setpoint the state names (the
-/// robot's following delay and the bridge's jitter buffer) to 10 ms after it.
-fn distance_to_path_rad(track: &mut CubicTrack<6>, q: &[f64; 6], named_plan_t_s: f64) -> f64 {
+/// robot's following delay and the bridge's jitter buffer) to 1 ms after the setpoint the
+/// daemon sent next, `next_plan_t_s`. The bridge names the setpoint at or before the instant
+/// it plays and interpolates towards the next one (`ipc/README.md`, `last_setpoint_sequence`;
+/// `bridge::kuka::playout`), extrapolating at most one servo period: after a daemon stall
+/// the next setpoint is up to 20 ms of plan time later (the catch-up), and the robot is
+/// rightly that far ahead of the named one. Also returns the plan time of the nearest point.
+fn distance_to_path_rad(
+    track: &mut CubicTrack<6>,
+    q: &[f64; 6],
+    named_plan_t_s: f64,
+    next_plan_t_s: f64,
+) -> (f64, f64) {
     let mut d = |t: f64| {
         let s = track.sample(t);
         (0..6).map(|i| (q[i] - s.q_rad[i]).abs()).fold(0.0, f64::max)
     };
-    let (lo, hi) = (named_plan_t_s - 0.05, named_plan_t_s + 0.01);
-    let best = (0..=60).map(|k| lo + k as f64 * 1e-3).min_by(|&a, &b| d(a).total_cmp(&d(b))).unwrap();
+    let (lo, hi) = (named_plan_t_s - 0.05, next_plan_t_s.max(named_plan_t_s) + 1e-3);
+    let grid = ((hi - lo) / 1e-3).ceil() as usize;
+    let best =
+        (0..=grid).map(|k| (lo + k as f64 * 1e-3).min(hi)).min_by(|&a, &b| d(a).total_cmp(&d(b))).unwrap();
     // Golden-section search within a millisecond of the best grid point (the distance is
     // unimodal there: the robot moves at most ~1 mrad per ms).
     let (mut a, mut b) = ((best - 1e-3).max(lo), (best + 1e-3).min(hi));
@@ -51,7 +63,8 @@ fn distance_to_path_rad(track: &mut CubicTrack<6>, q: &[f64; 6], named_plan_t_s:
         let (c, e) = (b - g * (b - a), a + g * (b - a));
         if d(c) < d(e) { b = e } else { a = c }
     }
-    d(0.5 * (a + b)).min(d(best))
+    let (mid, at_best) = (d(0.5 * (a + b)), d(best));
+    if mid < at_best { (mid, 0.5 * (a + b)) } else { (at_best, best) }
 }
 
 #[test]
@@ -128,15 +141,38 @@ fn replay_once() -> Result<(), Disturbed> {
     // cycle after a missed reply stays on the path, only late.
     let (mut track, tolerance_rad) = replayed_trajectory();
     let bound = tolerance_rad + 1e-4f64.to_radians();
-    let worst = rows
+    // The plan time of every setpoint the daemon sent, by sequence.
+    let sent: std::collections::HashMap<u64, f64> =
+        rows.iter().filter(|r| r.sent).map(|r| (r.sp_sequence, r.plan_time_s)).collect();
+    let distances: Vec<(usize, f64, f64)> = rows
         .iter()
-        .filter(|r| r.ft_compared)
-        .map(|r| distance_to_path_rad(&mut track, &r.q_rad, r.applied_plan_time_s))
-        .fold(0.0, f64::max);
+        .enumerate()
+        .filter(|(_, r)| r.ft_compared)
+        .map(|(k, r)| {
+            let next = sent.get(&(r.applied_sequence + 1)).copied().unwrap_or(r.applied_plan_time_s);
+            let (d, t) = distance_to_path_rad(&mut track, &r.q_rad, r.applied_plan_time_s, next);
+            (k, d, t)
+        })
+        .collect();
+    let (k, worst, t_near) =
+        distances.iter().copied().fold((0, 0.0, 0.0), |w, x| if x.1 > w.1 { x } else { w });
+    let off = distances.iter().filter(|x| x.1 > bound).count();
     eprintln!(
-        "the simulated robot's largest distance from the replayed path: {worst:.3e} rad (bound {bound:.3e})"
+        "the simulated robot's largest distance from the replayed path: {worst:.3e} rad (bound {bound:.3e}); \
+         {off} of {} states beyond the bound",
+        distances.len()
     );
-    assert!(worst <= bound, "off the replayed path by {worst} rad (bound {bound} rad)");
+    let r = &rows[k];
+    assert!(
+        worst <= bound,
+        "off the replayed path by {worst} rad (bound {bound} rad) at record row {k}: plan time {:.4} s, the \
+         state names the setpoint of plan time {:.4} s (the next was sent at {:?} s), the nearest point of \
+         the path is at {:.4} s; {off} states beyond the bound",
+        r.plan_time_s,
+        r.applied_plan_time_s,
+        sent.get(&(r.applied_sequence + 1)),
+        t_near
+    );
     assert!(text.contains("tracking excursions 0;"), "the simulated robot follows the plan: {text}");
     // Kill the bridge: the simulated KRC stops with its RSI timeout.
     drop(bridge);
