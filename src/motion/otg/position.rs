@@ -271,6 +271,43 @@ impl Step1 {
         self.len = (self.len + 1).min(Self::CAP);
     }
 
+    /// `insert` of the profile already built in the first free slot (`profiles[len]`, which
+    /// must exist: `len < CAP`), without copying it in first: the same order, duplicates and
+    /// durations as `insert(&profiles[len])`.
+    fn insert_built(&mut self) {
+        let n = self.len;
+        let t = self.profiles[n].duration_s();
+        let tol = 1e-9 * (1.0 + t);
+        let mut i = 0;
+        while i < n {
+            let ti = self.durations_s[i];
+            if (ti - t).abs() <= tol {
+                return;
+            }
+            if ti > t {
+                break;
+            }
+            i += 1;
+        }
+        // Usually appended at the end: no (empty) moves then.
+        if i < n {
+            self.profiles[i..=n].rotate_right(1);
+            self.durations_s.copy_within(i..n, i + 1);
+        }
+        self.durations_s[i] = t;
+        self.len = n + 1;
+    }
+
+    /// Where the next candidate is built: the first free slot, or `scratch` when all are used.
+    fn slot<'a>(&'a mut self, scratch: &'a mut Profile) -> &'a mut Profile {
+        if self.len < Self::CAP { &mut self.profiles[self.len] } else { scratch }
+    }
+
+    /// Keeps the candidate `slot` returned (built in place, or in `scratch`).
+    fn keep(&mut self, scratch: &Profile) {
+        if self.len < Self::CAP { self.insert_built() } else { self.insert(scratch) }
+    }
+
     pub fn fastest(&self) -> Option<&Profile> {
         self.profiles[..self.len].first()
     }
@@ -348,17 +385,18 @@ fn step1_families(
     let (dp, vf, af) = (target.p - start.p, target.v, target.a);
     let amax = lim.a_max;
     let mut roots = [0.0; MAX_ROOTS];
-    // Candidates are built in one scratch profile and copied only when valid.
+    // Candidates are built in place in the first free slot of `out` (a scratch profile once all
+    // are used), so a valid one is not copied in (224 bytes).
     let mut cand = Profile::EMPTY;
     let mut try_build = |phases: &[(f64, f64); 7], out: &mut Step1| {
-        if build_fit(start, target, lim, phases, true, &mut cand) == Fit::Valid {
-            out.insert(&cand);
+        if build_fit(start, target, lim, phases, true, out.slot(&mut cand)) == Fit::Valid {
+            out.keep(&cand);
         }
     };
     let mut cand2 = Profile::EMPTY;
     let mut refined = |x: f64, y: f64, two: bool, make: &dyn Fn(f64, f64) -> Phases, out: &mut Step1| {
-        if build_refined_into(start, target, lim, (x, y, two), true, lim.a_max, make, &mut cand2) {
-            out.insert(&cand2);
+        if build_refined_into(start, target, lim, (x, y, two), true, lim.a_max, make, out.slot(&mut cand2)) {
+            out.keep(&cand2);
         }
     };
     // Already at the target: the empty profile (checked only when start and target are close,
