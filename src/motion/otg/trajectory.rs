@@ -266,10 +266,16 @@ fn plan_dof<const N: usize>(
         State::new(input.current_position[dof], input.current_velocity[dof], input.current_acceleration[dof]);
     let target =
         State::new(input.target_position[dof], input.target_velocity[dof], input.target_acceleration[dof]);
-    let brake = if inside(s0, &lim) { Profile::new(s0) } else { brake(s0, &lim) };
-    let start = brake.end();
-    (plan.brake, plan.start, plan.target, plan.lim) = (brake, start, target, lim);
-    plan.offset_s = brake.duration_s();
+    // Inside the limits (the usual case) the kept brake profile is emptied in place instead of
+    // overwritten by a new one (a 224-byte copy per DOF); phases beyond `len` are never read.
+    if inside(s0, &lim) {
+        (plan.brake.start, plan.brake.len) = (s0, 0);
+    } else {
+        plan.brake = brake(s0, &lim);
+    }
+    let start = plan.brake.end();
+    (plan.start, plan.target, plan.lim) = (start, target, lim);
+    plan.offset_s = plan.brake.duration_s();
     match input.interface {
         Interface::Position => {
             position::step1_into(start, target, &lim, roots_in, &mut plan.step1);
