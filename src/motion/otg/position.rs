@@ -229,12 +229,19 @@ pub struct Step1 {
     profiles: [Profile; Self::CAP],
     durations_s: [f64; Self::CAP],
     len: usize,
+    /// Where a candidate is built once all `CAP` slots are used (kept here so that no scratch
+    /// profile is initialised per call).
+    scratch: Profile,
 }
 
 impl Step1 {
     pub const CAP: usize = 8;
-    pub const EMPTY: Self =
-        Self { profiles: [Profile::EMPTY; Self::CAP], durations_s: [0.0; Self::CAP], len: 0 };
+    pub const EMPTY: Self = Self {
+        profiles: [Profile::EMPTY; Self::CAP],
+        durations_s: [0.0; Self::CAP],
+        len: 0,
+        scratch: Profile::EMPTY,
+    };
 
     /// A single profile (the velocity interface's fastest).
     pub fn set_single(&mut self, p: Profile) {
@@ -299,13 +306,18 @@ impl Step1 {
     }
 
     /// Where the next candidate is built: the first free slot, or `scratch` when all are used.
-    fn slot<'a>(&'a mut self, scratch: &'a mut Profile) -> &'a mut Profile {
-        if self.len < Self::CAP { &mut self.profiles[self.len] } else { scratch }
+    fn slot(&mut self) -> &mut Profile {
+        if self.len < Self::CAP { &mut self.profiles[self.len] } else { &mut self.scratch }
     }
 
     /// Keeps the candidate `slot` returned (built in place, or in `scratch`).
-    fn keep(&mut self, scratch: &Profile) {
-        if self.len < Self::CAP { self.insert_built() } else { self.insert(scratch) }
+    fn keep(&mut self) {
+        if self.len < Self::CAP {
+            self.insert_built()
+        } else {
+            let p = self.scratch;
+            self.insert(&p)
+        }
     }
 
     pub fn fastest(&self) -> Option<&Profile> {
@@ -385,18 +397,16 @@ fn step1_families(
     let (dp, vf, af) = (target.p - start.p, target.v, target.a);
     let amax = lim.a_max;
     let mut roots = [0.0; MAX_ROOTS];
-    // Candidates are built in place in the first free slot of `out` (a scratch profile once all
+    // Candidates are built in place in the first free slot of `out` (its scratch profile once all
     // are used), so a valid one is not copied in (224 bytes).
-    let mut cand = Profile::EMPTY;
-    let mut try_build = |phases: &[(f64, f64); 7], out: &mut Step1| {
-        if build_fit(start, target, lim, phases, true, out.slot(&mut cand)) == Fit::Valid {
-            out.keep(&cand);
+    let try_build = |phases: &[(f64, f64); 7], out: &mut Step1| {
+        if build_fit(start, target, lim, phases, true, out.slot()) == Fit::Valid {
+            out.keep();
         }
     };
-    let mut cand2 = Profile::EMPTY;
-    let mut refined = |x: f64, y: f64, two: bool, make: &dyn Fn(f64, f64) -> Phases, out: &mut Step1| {
-        if build_refined_into(start, target, lim, (x, y, two), true, lim.a_max, make, out.slot(&mut cand2)) {
-            out.keep(&cand2);
+    let refined = |x: f64, y: f64, two: bool, make: &dyn Fn(f64, f64) -> Phases, out: &mut Step1| {
+        if build_refined_into(start, target, lim, (x, y, two), true, lim.a_max, make, out.slot()) {
+            out.keep();
         }
     };
     // Already at the target: the empty profile (checked only when start and target are close,
