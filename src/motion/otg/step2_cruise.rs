@@ -305,7 +305,7 @@ impl Search<'_> {
         g: impl Fn(f64) -> (f64, f64, f64),
         prof: &mut Profile,
     ) -> Option<bool> {
-        let (t_s, lim, h) = (self.t_s, self.lim, self.halves);
+        let (t_s, lim) = (self.t_s, self.lim);
         let dp = self.target.p - self.start.p;
         let tol = 1e-12 * (dp.abs() + (lo.abs() + hi.abs()) * t_s);
         let (t1, p_scale) = (1.0 + t_s, self.start.p.abs() + self.target.p.abs());
@@ -319,18 +319,7 @@ impl Search<'_> {
         for step in 0..12 {
             let (gu, _, slope) = g(u);
             if gu.abs() <= tol {
-                let make = |u: f64, _: f64| h.phases(u, t_s);
-                let built = build_refined_into(
-                    self.start,
-                    self.target,
-                    lim,
-                    (u, 0.0, false),
-                    false,
-                    lim.v_max,
-                    &make,
-                    prof,
-                ) && lasts(prof, t_s);
-                return built.then_some(true);
+                return self.build_at(u, prof).then_some(true);
             }
             if step == 0 && (gu < 0.0) != from_below {
                 return (gu.abs() > margin).then_some(false);
@@ -347,10 +336,19 @@ impl Search<'_> {
         None
     }
 
-    fn run(&self, us: &[f64], g: impl Fn(f64) -> (f64, f64), prof: &mut Profile) -> bool {
+    /// Builds the profile of cruise velocity `u` into `prof`: whether it reaches the target
+    /// and its cruise lasts.
+    #[inline(always)]
+    fn build_at(&self, u: f64, prof: &mut Profile) -> bool {
         let (t_s, lim, h) = (self.t_s, self.lim, self.halves);
-        let dp = self.target.p - self.start.p;
         let make = |u: f64, _: f64| h.phases(u, t_s);
+        build_refined_into(self.start, self.target, lim, (u, 0.0, false), false, lim.v_max, &make, prof)
+            && lasts(prof, t_s)
+    }
+
+    fn run(&self, us: &[f64], g: impl Fn(f64) -> (f64, f64), prof: &mut Profile) -> bool {
+        let t_s = self.t_s;
+        let dp = self.target.p - self.start.p;
         let (mut ua, (mut ga, mut ca)) = (us[0], g(us[0]));
         for &ub in &us[1..] {
             let (gb, cb) = g(ub);
@@ -358,17 +356,7 @@ impl Search<'_> {
             if (ga <= 0.0) != (gb <= 0.0) && (ca >= 0.0 || cb >= 0.0) {
                 let tol = 1e-12 * (dp.abs() + (ua.abs() + ub.abs()) * t_s);
                 let u = regula_falsi(|u| g(u).0, ua, ub, ga, gb, tol);
-                if build_refined_into(
-                    self.start,
-                    self.target,
-                    lim,
-                    (u, 0.0, false),
-                    false,
-                    lim.v_max,
-                    &make,
-                    prof,
-                ) && lasts(prof, t_s)
-                {
+                if self.build_at(u, prof) {
                     return true;
                 }
             }
