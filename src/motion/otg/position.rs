@@ -250,20 +250,28 @@ impl Step1 {
         self.len = 1;
     }
 
-    fn insert(&mut self, p: &Profile) {
-        let t = p.duration_s();
+    /// Where a profile of duration `t` goes in the list sorted by duration, or None when
+    /// one of the same duration (within 1e-9 (1 + t)) is there already.
+    #[inline(always)]
+    fn position_for(&self, t: f64) -> Option<usize> {
         let tol = 1e-9 * (1.0 + t);
         let mut i = 0;
         while i < self.len {
             let ti = self.durations_s[i];
             if (ti - t).abs() <= tol {
-                return;
+                return None;
             }
             if ti > t {
                 break;
             }
             i += 1;
         }
+        Some(i)
+    }
+
+    fn insert(&mut self, p: &Profile) {
+        let t = p.duration_s();
+        let Some(i) = self.position_for(t) else { return };
         if i >= Self::CAP {
             return;
         }
@@ -284,18 +292,7 @@ impl Step1 {
     fn insert_built(&mut self) {
         let n = self.len;
         let t = self.profiles[n].duration_s();
-        let tol = 1e-9 * (1.0 + t);
-        let mut i = 0;
-        while i < n {
-            let ti = self.durations_s[i];
-            if (ti - t).abs() <= tol {
-                return;
-            }
-            if ti > t {
-                break;
-            }
-            i += 1;
-        }
+        let Some(i) = self.position_for(t) else { return };
         // Usually appended at the end: no (empty) moves then.
         if i < n {
             self.profiles[i..=n].rotate_right(1);
