@@ -96,7 +96,8 @@ fn seal_records(file: &mut PlanFile, canon: &[(&str, &[u8])]) -> (Rendered, Rend
 
 /// The common case: `file` without its trajectory and wrench (taken out into `big`) as a
 /// tree of the small sections, the big ones rendered on their own. Fills in the hashes
-/// and the checksum of `file` and returns its text.
+/// and the checksum of `file` and writes its text to `out`, the big sections in pieces as
+/// they are rendered (while the other thread makes their canonical form and hashes).
 fn seal_split(file: &mut PlanFile, big: &BigSections<'_>, out: &mut dyn Write) -> Result<(), SealError> {
     debug_assert!(file.trajectory == TrajectoryRecord::default() && file.wrench == WrenchRecord::default());
     std::thread::scope(|s| {
