@@ -428,40 +428,12 @@ fn step1_families(
             let sq1 = j * (vm - v0) + 0.5 * a0 * a0;
             let sq2 = 0.5 * af * af + j * (vm - vf);
             if sq1 >= -tiny && sq2 >= -tiny {
-                let (sq1, sq2) = (sq1.max(0.0), sq2.max(0.0));
-                let (x, h1) = {
-                    let x = dir * sq1.sqrt();
-                    if x.abs() <= amax {
-                        (x, 0.0)
-                    } else {
-                        (am, (vm - v0 - (2.0 * am * am - a0 * a0) * 0.5 * inv_jd) * inv_am)
-                    }
-                };
-                let (y, h2) = {
-                    let y = -dir * sq2.sqrt();
-                    if y.abs() <= amax {
-                        (y, 0.0)
-                    } else {
-                        (-am, (vm - vf + (af * af - 2.0 * am * am) * 0.5 * inv_jd) * inv_am)
-                    }
-                };
-                let (ta, tb, tc, td) = ((x - a0) * inv_jd, x * inv_jd, -y * inv_jd, (af - y) * inv_jd);
-                // Distance of the two halves in closed form (only the position is needed; a
-                // wrong-signed phase rejects the candidate in `build_fit` anyway), the cruise
-                // covers the rest.
-                let j6 = j / 6.0;
-                let va = v0 + ta * (a0 + 0.5 * ta * j);
-                let vh = va + x * h1;
-                let vc = vm - 0.5 * tc * tc * j;
-                let vh2 = vc + y * h2;
-                let halves = ta * (v0 + ta * (0.5 * a0 + ta * j6))
-                    + h1 * (va + 0.5 * h1 * x)
-                    + tb * (vh + tb * (0.5 * x - tb * j6))
-                    + tc * (vm - tc * tc * j6)
-                    + h2 * (vc + 0.5 * h2 * y)
-                    + td * (vh2 + td * (0.5 * y + td * j6));
+                // The cruise covers what the two halves do not (a wrong-signed phase rejects
+                // the candidate in `build_fit`).
+                let PeakHalves { ta, h1, tb, tc, h2, td, distance } =
+                    peak_halves(start, target, lim, dir, vm, inv_jd, inv_am);
                 let ph =
-                    [(j, ta), (0.0, h1), (-j, tb), (0.0, (dp - halves) / vm), (-j, tc), (0.0, h2), (j, td)];
+                    [(j, ta), (0.0, h1), (-j, tb), (0.0, (dp - distance) / vm), (-j, tc), (0.0, h2), (j, td)];
                 let before = out.len;
                 try_build(&ph, out);
                 // A valid profile cruising at v_max in this direction leaves no other profile
@@ -616,33 +588,62 @@ fn step1_families(
     }
 }
 
-/// Distance covered by the profile of direction `dir` that goes from `start` to the peak
-/// velocity `u` (dir-signed) at a = 0 and on from there to `target` without a cruise: each half
-/// a closed-form velocity change, with a hold at ±a_max where its peak would exceed it (the
-/// halves of step 1's v_max candidate, with u for v_max).
-fn zero_cruise_distance(start: State, target: State, lim: &DofLimits, dir: f64, u: f64) -> f64 {
+/// The two halves of a profile of direction `dir` through the peak velocity `u` (dir-signed)
+/// at a = 0, without a cruise: (v0, a0) → (u, 0) as phases (j, ta), (0, h1), (−j, tb) and
+/// (u, 0) → (vf, af) as (−j, tc), (0, h2), (j, td), each a closed-form velocity change with
+/// a hold at ±a_max where its peak would exceed it (radicands below zero taken as zero), and
+/// the distance they cover. Step 1's v_max candidate (u = v_max, a cruise between) and the
+/// zero-cruise distance test both use it. `inv_jd`, `inv_am`: 1 / (dir j_max), 1 / (dir a_max).
+#[derive(Debug, Clone, Copy)]
+struct PeakHalves {
+    ta: f64,
+    h1: f64,
+    tb: f64,
+    tc: f64,
+    h2: f64,
+    td: f64,
+    distance: f64,
+}
+
+#[inline(always)]
+fn peak_halves(
+    start: State,
+    target: State,
+    lim: &DofLimits,
+    dir: f64,
+    u: f64,
+    inv_jd: f64,
+    inv_am: f64,
+) -> PeakHalves {
     let (v0, a0, vf, af) = (start.v, start.a, target.v, target.a);
     let (j, am, amax) = (dir * lim.j_max, dir * lim.a_max, lim.a_max);
     let sq1 = (j * (u - v0) + 0.5 * a0 * a0).max(0.0);
     let sq2 = (0.5 * af * af + j * (u - vf)).max(0.0);
     let x = dir * sq1.sqrt();
-    let (x, h1) =
-        if x.abs() <= amax { (x, 0.0) } else { (am, (u - v0 - (2.0 * am * am - a0 * a0) / (2.0 * j)) / am) };
+    let (x, h1) = if x.abs() <= amax {
+        (x, 0.0)
+    } else {
+        (am, (u - v0 - (2.0 * am * am - a0 * a0) * 0.5 * inv_jd) * inv_am)
+    };
     let y = -dir * sq2.sqrt();
-    let (y, h2) =
-        if y.abs() <= amax { (y, 0.0) } else { (-am, (u - vf + (af * af - 2.0 * am * am) / (2.0 * j)) / am) };
-    let (ta, tb, tc, td) = ((x - a0) / j, x / j, -y / j, (af - y) / j);
+    let (y, h2) = if y.abs() <= amax {
+        (y, 0.0)
+    } else {
+        (-am, (u - vf + (af * af - 2.0 * am * am) * 0.5 * inv_jd) * inv_am)
+    };
+    let (ta, tb, tc, td) = ((x - a0) * inv_jd, x * inv_jd, -y * inv_jd, (af - y) * inv_jd);
     let j6 = j / 6.0;
     let va = v0 + ta * (a0 + 0.5 * ta * j);
     let vh = va + x * h1;
     let vc = u - 0.5 * tc * tc * j;
     let vh2 = vc + y * h2;
-    ta * (v0 + ta * (0.5 * a0 + ta * j6))
+    let distance = ta * (v0 + ta * (0.5 * a0 + ta * j6))
         + h1 * (va + 0.5 * h1 * x)
         + tb * (vh + tb * (0.5 * x - tb * j6))
         + tc * (u - tc * tc * j6)
         + h2 * (vc + 0.5 * h2 * y)
-        + td * (vh2 + td * (0.5 * y + td * j6))
+        + td * (vh2 + td * (0.5 * y + td * j6));
+    PeakHalves { ta, h1, tb, tc, h2, td, distance }
 }
 
 /// Which zero-cruise families of direction `dir` (no hold, one hold, both holds) can hold a
@@ -694,7 +695,7 @@ fn zero_cruise_families(
     // dp - D(u) at the dir-normalised peak velocity u, and the margin there (NaN when either
     // is not finite: then no family is ruled out).
     let off = |u: f64| {
-        let d = dir * zero_cruise_distance(start, target, lim, dir, dir * u);
+        let d = dir * peak_halves(start, target, lim, dir, dir * u, dir * inv_j, dir * inv_a).distance;
         let e = dpn - d;
         if e.is_finite() && d.is_finite() {
             (e, 1e-6 * (dpn.abs() + d.abs() + scale))
