@@ -251,10 +251,7 @@ pub fn sealed_plan(
 ) -> Result<SealedPlan, NotFinite> {
     let mut text = Vec::new();
     let file = write_sealed_plan(outcome, scenario, robot, scenario_id, robot_id, singular, &mut text)
-        .map_err(|e| match e {
-            SealError::NotFinite(e) => e,
-            SealError::Io(e) => unreachable!("a Vec takes every write: {e}"),
-        })?;
+        .map_err(SealError::in_memory)?;
     Ok(SealedPlan { file, text })
 }
 

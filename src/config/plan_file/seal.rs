@@ -20,10 +20,7 @@ use super::{PlanFile, TrajectoryRecord, WrenchRecord};
 
 /// Fills in the section hashes and the checksum (the text is rendered and dropped).
 pub(super) fn seal(file: PlanFile) -> Result<PlanFile, NotFinite> {
-    seal_into(file, &mut std::io::sink()).map_err(|e| match e {
-        SealError::NotFinite(e) => e,
-        SealError::Io(e) => unreachable!("the sink takes every write: {e}"),
-    })
+    seal_into(file, &mut std::io::sink()).map_err(SealError::in_memory)
 }
 
 /// Why a plan file was not sealed into a writer.
@@ -35,6 +32,16 @@ pub enum SealError {
     /// The writer failed.
     #[error("cannot write the plan file: {0}")]
     Io(#[from] std::io::Error),
+}
+
+impl SealError {
+    /// The error of sealing into memory (a `Vec` or a sink), which takes every write.
+    pub(super) fn in_memory(self) -> NotFinite {
+        match self {
+            SealError::NotFinite(e) => e,
+            SealError::Io(e) => unreachable!("memory takes every write: {e}"),
+        }
+    }
 }
 
 /// Fills in the section hashes and the checksum and writes the file's text (what
