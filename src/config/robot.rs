@@ -77,8 +77,14 @@ struct SingularityFile {
 
 /// Reads and validates a robot file.
 pub fn load_robot(file: &Path) -> Result<Robot, ConfigError> {
+    load_robot_text(file).map(|(robot, _)| robot)
+}
+
+/// As [`load_robot`], with the text the robot was parsed from (read once, for the plan
+/// file to embed: see [`super::scenario::load_scenario_text`]).
+pub fn load_robot_text(file: &Path) -> Result<(Robot, String), ConfigError> {
     let text = read_file(file)?;
-    parse_robot(file, &text)
+    Ok((parse_robot(file, &text)?, text))
 }
 
 /// Parses and validates robot TOML text; `file` only names the source in errors.

@@ -162,12 +162,19 @@ pub struct Scenario {
 
 /// Reads and validates a scenario file; also checks that the robot file it names exists.
 pub fn load_scenario(file: &Path) -> Result<Scenario, ConfigError> {
+    load_scenario_text(file).map(|(scenario, _)| scenario)
+}
+
+/// As [`load_scenario`], with the text the scenario was parsed from. A plan file embeds and
+/// hashes that text, so it is read once: what the file records is what was planned, even
+/// if the file changes meanwhile.
+pub fn load_scenario_text(file: &Path) -> Result<(Scenario, String), ConfigError> {
     let text = read_file(file)?;
     let scenario = parse_scenario(file, &text)?;
     if !scenario.robot_file.is_file() {
         return Err(ConfigError::new(file, "robot", "no such file", scenario.robot_file.display()));
     }
-    Ok(scenario)
+    Ok((scenario, text))
 }
 
 /// Parses and validates scenario TOML text; `file` names the source in errors and is the

@@ -12,8 +12,8 @@ use orbitrig::config::plan_file::{
     write_plan_file,
 };
 use orbitrig::config::reach::unreachable_in_plan;
-use orbitrig::config::robot::load_robot;
-use orbitrig::config::scenario::load_scenario;
+use orbitrig::config::robot::{load_robot, load_robot_text};
+use orbitrig::config::scenario::{load_scenario, load_scenario_text};
 use orbitrig::plan::Planner;
 use orbitrig::plan::singular::plan_scenario;
 use orbitrig::runtime::plan::{PlanSource, ScenarioPlanSource, ServoPlan, fnv1a};
@@ -94,8 +94,9 @@ fn cached(cache: &Path, scenario: &Path) -> Result<(PlanFile, ServoPlan), String
 /// Plans the scenario and writes the plan file to `cache` (a cache that cannot be written
 /// is only a warning). Files are recorded by absolute path so the cache works from any folder.
 fn plan(args: &DemoArgs, cache: &Path, out: &mut dyn Write) -> anyhow::Result<PlanFile> {
-    let scenario = load_scenario(&args.scenario)?;
-    let robot = load_robot(&scenario.robot_file)?;
+    // Each file read once: the plan embeds the very text that was planned.
+    let (scenario, scenario_text) = load_scenario_text(&args.scenario)?;
+    let (robot, robot_text) = load_robot_text(&scenario.robot_file)?;
     let planner =
         Planner::new(&robot, &scenario.motion, scenario.t_p_s, scenario.tolerances, scenario.planner);
     writeln!(
@@ -111,12 +112,12 @@ fn plan(args: &DemoArgs, cache: &Path, out: &mut dyn Write) -> anyhow::Result<Pl
             None => anyhow::anyhow!("{}: {e}", args.scenario.display()),
         }
     })?;
-    let identity = |p: &Path| -> anyhow::Result<FileIdentity> {
+    let identity = |p: &Path, text: &str| -> anyhow::Result<FileIdentity> {
         let abs = p.canonicalize().with_context(|| format!("{}: cannot resolve", p.display()))?;
-        let bytes = std::fs::read(&abs).with_context(|| format!("{}: cannot read", abs.display()))?;
-        Ok(FileIdentity::of(&abs, &bytes))
+        Ok(FileIdentity::of(&abs, text.as_bytes()))
     };
-    let (sid, rid) = (identity(&args.scenario)?, identity(&scenario.robot_file)?);
+    let (sid, rid) =
+        (identity(&args.scenario, &scenario_text)?, identity(&scenario.robot_file, &robot_text)?);
     let mut file = plan_file_from_outcome(&outcome, &scenario, &robot, &sid, &rid)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.scenario.display()))?;
     if let Some(s) = &singular {

@@ -6,15 +6,15 @@ mod summary;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use orbitrig::config::plan_file::{
     AtomicFile, FileIdentity, SealError, SealedPlan, sealed_plan, write_sealed_plan,
 };
 use orbitrig::config::reach::unreachable_in_plan;
-use orbitrig::config::robot::load_robot;
-use orbitrig::config::scenario::load_scenario;
+use orbitrig::config::robot::load_robot_text;
+use orbitrig::config::scenario::load_scenario_text;
 use orbitrig::model::kinematics::WristCombination;
 use orbitrig::plan::PlanOutcome;
 use orbitrig::plan::Planner;
@@ -53,10 +53,6 @@ pub struct PlanArgs {
     pub json: bool,
 }
 
-fn bytes(path: &Path) -> anyhow::Result<Vec<u8>> {
-    std::fs::read(path).with_context(|| format!("{}: cannot read file", path.display()))
-}
-
 fn progress(args: &PlanArgs, total: u64) -> ProgressBar {
     if args.quiet || !std::io::stdout().is_terminal() {
         return ProgressBar::hidden();
@@ -69,10 +65,11 @@ fn progress(args: &PlanArgs, total: u64) -> ProgressBar {
 }
 
 pub fn run(args: &PlanArgs, out: &mut dyn Write) -> anyhow::Result<()> {
-    let scenario = load_scenario(&args.scenario)?;
-    let robot = load_robot(&scenario.robot_file)?;
-    let scenario_id = FileIdentity::of(&args.scenario, &bytes(&args.scenario)?);
-    let robot_id = FileIdentity::of(&scenario.robot_file, &bytes(&scenario.robot_file)?);
+    // Each file read once: the plan file embeds the very text that was planned.
+    let (scenario, scenario_text) = load_scenario_text(&args.scenario)?;
+    let (robot, robot_text) = load_robot_text(&scenario.robot_file)?;
+    let scenario_id = FileIdentity::of(&args.scenario, scenario_text.as_bytes());
+    let robot_id = FileIdentity::of(&scenario.robot_file, robot_text.as_bytes());
     let planner =
         Planner::new(&robot, &scenario.motion, scenario.t_p_s, scenario.tolerances, scenario.planner);
     let steps = match args.n_dis {
