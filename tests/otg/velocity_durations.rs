@@ -84,15 +84,15 @@ fn dof<const N: usize>(inp: &InputParameter<N>, i: usize) -> (State, State, DofL
 fn duration_set_matches_an_exhaustive_scan() {
     let n = crate::cases(3_000);
     let mut rng = Rng(41);
-    let (mut gaps, mut checked) = (0, 0);
-    for k in 0..n {
-        let inp = random_input::<1>(&mut rng, k % 4 == 3, Interface::Velocity);
-        let (start, target, lim) = dof(&inp, 0);
+    let inputs: Vec<_> =
+        (0..n).map(|k| random_input::<1>(&mut rng, k % 4 == 3, Interface::Velocity)).collect();
+    // Per case: (durations checked, whether the DOF has a blocked interval).
+    let results = crate::on_all_cores(&inputs, |k, inp| {
+        let (start, target, lim) = dof(inp, 0);
         let t_min = time_optimal(start, target, &lim).expect("profile").duration_s();
         let set = duration_set(start, target, &lim, t_min);
         let t_hi = 3.0 * t_min + 4.0 * lim.a_max / lim.j_max;
-        let mut was_reachable = true;
-        let mut gap = false;
+        let (mut was_reachable, mut gap, mut checked) = (true, false, 0usize);
         for g in 0..=600 {
             let t = t_hi * g as f64 / 600.0;
             let Some(reach) = scan(start, target, &lim, t) else { continue };
@@ -114,8 +114,11 @@ fn duration_set_matches_an_exhaustive_scan() {
             }
             was_reachable = reach || t < t_min;
         }
-        gaps += usize::from(gap);
-    }
+        (checked, gap)
+    });
+    let all = results.iter().flatten();
+    let checked: usize = all.clone().map(|r| r.0).sum();
+    let gaps = all.filter(|r| r.1).count();
     eprintln!("{checked} durations checked, {gaps} of {n} DOFs with a blocked interval");
     // The comparison says something about the blocked interval only if cases with one occur.
     assert!(gaps * 100 >= n, "{gaps} of {n} DOFs with a blocked interval");
