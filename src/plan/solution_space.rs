@@ -16,7 +16,9 @@
 use nalgebra::Vector6;
 
 use crate::model::dynamics::{Dynamics, joint_power_w};
+use crate::model::kinematics::Frames;
 use crate::model::kinematics::ik::wrap_pi;
+use crate::model::kinematics::jacobian::{jacobian_dot_from_frames, jacobian_from_frames};
 use crate::model::kinematics::{Branch, IkError, IkSolutions, WristCombination};
 use crate::model::robot::{JointVector, N_JOINTS, Robot};
 use crate::model::target::{FlangeSample, TargetMotion};
@@ -188,8 +190,14 @@ fn build_layer(
         Layer { t_s, flange, nodes: Vec::with_capacity(candidates.len()), dropped: Dropped::default() };
     for c in candidates.iter() {
         rates.clear();
-        if c.family.is_none() && !robot.singularity(&c.q).any() {
-            rates.push(jacobian_rates(robot, &c.q, &flange));
+        // One set of DH frames per regular candidate serves the singularity test, J and J̇.
+        let regular = c
+            .family
+            .is_none()
+            .then(|| robot.fk_frames(&c.q))
+            .filter(|f| !robot.singularity_in(&c.q, f).any());
+        if let Some(frames) = regular {
+            rates.push(jacobian_rates(&c.q, &frames, &flange));
         } else {
             continuation_rates(robot, motion, &r_c, t_s, t_p_s, c, near, rates)?;
         }
@@ -327,8 +335,8 @@ impl SolutionSpace {
 
 type Rates = (JointVector, JointVector, JointVector, RateSource);
 
-/// Exact rates from the Jacobian (regular configurations only).
-fn jacobian_rates(robot: &Robot, q: &JointVector, flange: &FlangeSample) -> Rates {
+/// Exact rates from the Jacobian at `q` (regular configurations only), from its DH frames.
+fn jacobian_rates(q: &JointVector, frames: &Frames, flange: &FlangeSample) -> Rates {
     let twist = Vector6::new(
         flange.velocity_m_s.x,
         flange.velocity_m_s.y,
@@ -337,10 +345,10 @@ fn jacobian_rates(robot: &Robot, q: &JointVector, flange: &FlangeSample) -> Rate
         flange.omega_rad_s.y,
         flange.omega_rad_s.z,
     );
-    let j = robot.jacobian(q);
+    let j = jacobian_from_frames(frames);
     let lu = j.lu();
     let qd = lu.solve(&twist).unwrap_or_else(JointVector::zeros);
-    let (_, jd) = robot.jacobian_and_dot(q, &qd);
+    let jd = jacobian_dot_from_frames(frames, &j, &qd);
     let acc = Vector6::new(
         flange.acceleration_m_s2.x,
         flange.acceleration_m_s2.y,

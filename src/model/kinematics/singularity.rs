@@ -4,6 +4,7 @@
 //! the shoulder factor (wrist centre on axis 1) and the wrist factor sin θ5 (axes 4 and 6
 //! collinear).
 
+use super::fk::Frames;
 use crate::model::robot::{JointVector, Robot};
 
 /// How far a configuration is from each singularity.
@@ -44,9 +45,14 @@ fn from_multiple_of_pi(x: f64) -> f64 {
 impl Robot {
     /// The three singular factors at `q`.
     pub fn singularity_measures(&self, q: &JointVector) -> SingularityMeasures {
+        self.singularity_measures_in(q, &self.fk_frames(q))
+    }
+
+    /// [`Robot::singularity_measures`] with the DH frames of `q` already computed (the
+    /// solution space needs them for the Jacobian too).
+    pub fn singularity_measures_in(&self, q: &JointVector, frames: &Frames) -> SingularityMeasures {
         let theta5 = self.theta(4, q[4]);
         let u = self.theta(2, q[2]) + self.dh[3].d_m.atan2(self.dh[2].a_m);
-        let frames = self.fk_frames(q);
         // The wrist centre is the origin of frame 4 (d5 = 0); measure it in the base frame.
         let pw = self.base.inverse_transform_point(&frames.origin(4).into());
         SingularityMeasures {
@@ -58,7 +64,12 @@ impl Robot {
 
     /// The singularity classes at `q` by the thresholds in `self.singularity`.
     pub fn singularity(&self, q: &JointVector) -> SingularityClass {
-        let m = self.singularity_measures(q);
+        self.singularity_in(q, &self.fk_frames(q))
+    }
+
+    /// [`Robot::singularity`] with the DH frames of `q` already computed.
+    pub fn singularity_in(&self, q: &JointVector, frames: &Frames) -> SingularityClass {
+        let m = self.singularity_measures_in(q, frames);
         let t = &self.singularity;
         SingularityClass {
             wrist: m.wrist_rad < t.wrist_q5_rad,
