@@ -3,12 +3,13 @@
 //! sensor error (γ_M), and the joint position, velocity and acceleration limits.
 
 use std::fmt;
+use std::sync::OnceLock;
 
 use nalgebra::Vector3;
 
 use super::settings::Tolerances;
 use super::trajectory::JointTrajectory;
-use crate::model::dynamics::{Dynamics, WrenchError, wrench_from_motion};
+use crate::model::dynamics::{Dynamics, Wrench, WrenchError, wrench_from_motion};
 use crate::model::robot::{N_JOINTS, Robot};
 use crate::model::target::TargetMotion;
 
@@ -100,6 +101,55 @@ impl Verification {
 /// given torque — the two sides of Eq. 9's γ_M check, as the plan file records them.
 pub type WrenchRow = [[f64; 3]; 4];
 
+/// The given side of one checked sample: the centroid velocity (Eq. 1) and the angular
+/// velocity in the target's frame (Eq. 2) the motion asks for at `t_s`, and the sensor
+/// reading that motion implies (Eq. 9). It depends on `t_s` alone.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Given {
+    t_s: f64,
+    velocity_m_s: Vector3<f64>,
+    omega_body_rad_s: Vector3<f64>,
+    wrench: Wrench,
+}
+
+impl Given {
+    fn at(robot: &Robot, motion: &TargetMotion, t_s: f64) -> Self {
+        let given = motion.sample(t_s);
+        let wrench = wrench_from_motion(
+            robot,
+            &given.pose.rotation,
+            &given.acceleration_m_s2,
+            &given.omega_rad_s,
+            &given.alpha_rad_s2,
+        );
+        Self { t_s, velocity_m_s: given.velocity_m_s, omega_body_rad_s: given.omega_body_rad_s, wrench }
+    }
+}
+
+/// The given side of the checks at a trajectory's sample times, computed by the first
+/// check that asks and then shared. Every attempt of the N_dis search samples its
+/// trajectory at the same N_traj times of [0, t_p] (the knots' ends are the same), so the
+/// search keeps one of these for all its attempts: the target's motion and its sensor
+/// reading were a third of each attempt's checks. A sample whose time differs from the
+/// table's (to the bit) is computed afresh, so the checks are the same bits either way.
+#[derive(Debug, Default)]
+pub struct GivenSamples {
+    table: OnceLock<Vec<Given>>,
+}
+
+impl GivenSamples {
+    /// The table, computed on up to `threads` threads at `t_s` if this is the first call
+    /// (a concurrent caller waits for it rather than computing it again).
+    fn at_times(&self, robot: &Robot, motion: &TargetMotion, t_s: &[f64], threads: usize) -> &[Given] {
+        self.table.get_or_init(|| {
+            let parts = super::par::map_chunks(t_s.len(), threads, 64, |r| {
+                t_s[r].iter().map(|&t| Given::at(robot, motion, t)).collect::<Vec<_>>()
+            });
+            parts.into_iter().flatten().collect()
+        })
+    }
+}
+
 /// The worst joint-limit excess per slot (joint × kind): (t, value, limit).
 type Worst = [Option<(f64, f64, f64)>; 4 * N_JOINTS];
 
@@ -161,13 +211,14 @@ pub fn verify(
     verify_threaded(robot, dynamics, motion, tolerances, trajectory, 1)
 }
 
-/// The samples `range` of `trajectory` checked in one pass; each sample's wrenches are
-/// kept if `keep_rows`.
+/// The samples `range` of `trajectory` checked in one pass, the given side from `given`
+/// where it has the sample's time; each sample's wrenches are kept if `keep_rows`.
 fn verify_range(
     robot: &Robot,
     dynamics: &Dynamics,
     motion: &TargetMotion,
     trajectory: &JointTrajectory,
+    given: &[Given],
     range: std::ops::Range<usize>,
     keep_rows: bool,
 ) -> Partial {
@@ -198,7 +249,10 @@ fn verify_range(
             note(2 * N_JOINTS + i, t, qd[i].abs(), l.qd_max_rad_s[i]);
             note(3 * N_JOINTS + i, t, qdd[i].abs(), l.qdd_max_rad_s2[i]);
         }
-        let given = motion.sample(t);
+        let given = match given.get(k) {
+            Some(g) if g.t_s.to_bits() == t.to_bits() => *g,
+            _ => Given::at(robot, motion, t),
+        };
         // One outward recursion gives the flange's rotation, velocities (Eq. 1, 2) and
         // accelerations (the sensor reading of Eq. 9).
         let state = dynamics.flange_state(q, qd, qdd);
@@ -209,13 +263,7 @@ fn verify_range(
         let omega_body = m.rotation_ground.inverse() * omega;
         update(1, &mut e.omega_body_rad_s, &(omega_body - given.omega_body_rad_s), t);
         let planned = dynamics.wrench_of(m);
-        let want = wrench_from_motion(
-            robot,
-            &given.pose.rotation,
-            &given.acceleration_m_s2,
-            &given.omega_rad_s,
-            &given.alpha_rad_s2,
-        );
+        let want = given.wrench;
         if keep_rows {
             let v = |x: &Vector3<f64>| [x.x, x.y, x.z];
             rows.push([v(&planned.force_n), v(&planned.torque_nm), v(&want.force_n), v(&want.torque_nm)]);
@@ -237,7 +285,9 @@ pub fn verify_threaded(
     trajectory: &JointTrajectory,
     threads: usize,
 ) -> Verification {
-    match verify_unless(robot, dynamics, motion, tolerances, trajectory, threads, &|| false) {
+    match verify_pieces(robot, dynamics, motion, tolerances, trajectory, threads, false, None, &|| false)
+        .map(|(v, _)| v)
+    {
         Some(v) => v,
         None => unreachable!("checks that are never abandoned always finish"),
     }
@@ -258,11 +308,13 @@ pub fn verify_unless(
     threads: usize,
     abandon: &(dyn Fn() -> bool + Sync),
 ) -> Option<Verification> {
-    verify_pieces(robot, dynamics, motion, tolerances, trajectory, threads, false, abandon).map(|(v, _)| v)
+    verify_pieces(robot, dynamics, motion, tolerances, trajectory, threads, false, None, abandon)
+        .map(|(v, _)| v)
 }
 
 /// As [`verify_unless`], with the planned and given wrench of every sample as the checks
-/// computed them (what the plan file records for an accepted trajectory).
+/// computed them (what the plan file records for an accepted trajectory), the given side
+/// taken from (or first computed into) `given` if there is one.
 pub fn verify_keeping_wrench_unless(
     robot: &Robot,
     dynamics: &Dynamics,
@@ -270,9 +322,10 @@ pub fn verify_keeping_wrench_unless(
     tolerances: &Tolerances,
     trajectory: &JointTrajectory,
     threads: usize,
+    given: Option<&GivenSamples>,
     abandon: &(dyn Fn() -> bool + Sync),
 ) -> Option<(Verification, Vec<WrenchRow>)> {
-    verify_pieces(robot, dynamics, motion, tolerances, trajectory, threads, true, abandon)
+    verify_pieces(robot, dynamics, motion, tolerances, trajectory, threads, true, given, abandon)
 }
 
 /// The checks of [`verify_unless`], each sample's wrenches kept if `keep_rows`.
@@ -285,8 +338,10 @@ fn verify_pieces(
     trajectory: &JointTrajectory,
     threads: usize,
     keep_rows: bool,
+    given: Option<&GivenSamples>,
     abandon: &(dyn Fn() -> bool + Sync),
 ) -> Option<(Verification, Vec<WrenchRow>)> {
+    let given = given.map_or(&[][..], |g| g.at_times(robot, motion, &trajectory.t_s, threads));
     let parts = super::par::map_chunks(trajectory.t_s.len(), threads, 64, |r| {
         let pieces = r.clone().step_by(ABANDON_EVERY).map(|a| a..(a + ABANDON_EVERY).min(r.end));
         let mut merged: Option<Partial> = None;
@@ -294,7 +349,7 @@ fn verify_pieces(
             if abandon() {
                 return None;
             }
-            let p = verify_range(robot, dynamics, motion, trajectory, piece, keep_rows);
+            let p = verify_range(robot, dynamics, motion, trajectory, given, piece, keep_rows);
             merged = Some(match merged {
                 Some(m) => m.then(p),
                 None => p,

@@ -3,7 +3,7 @@
 //! the checks of Eq. 9; the shortest-displacement baseline π_SL on the same graph; and the
 //! N_dis search that grows the discretisation until every tolerance holds.
 
-use super::checks::{Verification, WrenchRow};
+use super::checks::{GivenSamples, Verification, WrenchRow};
 use super::edges::{EdgeContext, EnergyGraph, RejectionCounts};
 use super::graph::GraphPath;
 use super::settings::{PlannerOptions, Tolerances};
@@ -248,7 +248,7 @@ impl<'a> Planner<'a> {
 
     /// Plans at one N_dis.
     pub fn plan_at(&self, n_dis: usize) -> Result<PlanAtNdis, PlanError> {
-        let attempt = self.attempt(n_dis)?;
+        let attempt = self.attempt(n_dis, None)?;
         self.complete(attempt)
     }
 
@@ -310,8 +310,8 @@ impl<'a> Planner<'a> {
     }
 
     /// Everything of one N_dis but the baseline π_SL, which only the accepted attempt needs.
-    pub(super) fn attempt(&self, n_dis: usize) -> Result<Attempt, PlanError> {
-        match self.attempt_unless(n_dis, &|| false) {
+    pub(super) fn attempt(&self, n_dis: usize, given: Option<&GivenSamples>) -> Result<Attempt, PlanError> {
+        match self.attempt_unless(n_dis, given, &|| false) {
             Some(r) => r,
             None => unreachable!("an attempt that is never abandoned always finishes"),
         }
@@ -319,10 +319,11 @@ impl<'a> Planner<'a> {
 
     /// As [`Planner::attempt`], abandoned (`None`) within its stages once `abandon()`
     /// says so: the N_dis search stops an attempt it has started ahead when an earlier one
-    /// is accepted.
+    /// is accepted. `given`: the given side of the checks, shared by the search's attempts.
     pub(super) fn attempt_unless(
         &self,
         n_dis: usize,
+        given: Option<&GivenSamples>,
         abandon: &Abandon<'_>,
     ) -> Option<Result<Attempt, PlanError>> {
         let space = SolutionSpace::build_unless(
@@ -339,7 +340,7 @@ impl<'a> Planner<'a> {
             Err(e) => return Some(Err(e.into())),
         };
         let graph = self.graph_unless(&space, abandon)?;
-        self.finish_attempt(n_dis, space, graph, abandon)
+        self.finish_attempt(n_dis, space, graph, given, abandon)
     }
 
     /// Steps 6–7 and the checks of an attempt whose graph is built.
@@ -348,6 +349,7 @@ impl<'a> Planner<'a> {
         n_dis: usize,
         space: SolutionSpace,
         graph: EnergyGraph,
+        given: Option<&GivenSamples>,
         abandon: &Abandon<'_>,
     ) -> Option<Result<Attempt, PlanError>> {
         let disconnected = |d: super::graph::Disconnected| disconnected(n_dis, &space, &graph, d);
@@ -368,6 +370,7 @@ impl<'a> Planner<'a> {
             &self.tolerances,
             &alternatives[chosen].trajectory,
             self.threads,
+            given,
             abandon,
         )?;
         // Only an accepted attempt's plan file needs them; a rejected one's are freed here,

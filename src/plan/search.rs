@@ -10,11 +10,14 @@
 //! slower on two threads than on one). The results are consumed in the search's order,
 //! exactly as the sequential loop would: the first accepted attempt (or an unreachable
 //! pose) ends it, and attempts started beyond it are abandoned and forgotten. The outcome
-//! is the same for any thread count.
+//! is the same for any thread count. The attempts share one thing: the given side of
+//! their checks ([`super::checks::GivenSamples`]), which depends only on the sample times
+//! that all their trajectories have in common.
 
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use super::checks::GivenSamples;
 use super::planner::{Attempt, PlanError, PlanOutcome, Planner};
 use super::solution_space::SolutionSpaceError;
 
@@ -87,10 +90,12 @@ pub(super) fn search(
     let steps = planner.n_dis_steps();
     let lanes = planner.threads.min(SEARCH_LANES).min(steps.len());
     let mut sweep = Sweep::default();
+    // The checks' given side at the trajectories' sample times, the same for every attempt.
+    let given = GivenSamples::default();
     if lanes <= 1 {
         for &n in &steps {
             before_attempt(n);
-            match sweep.take(n, planner.attempt(n)) {
+            match sweep.take(n, planner.attempt(n, Some(&given))) {
                 Step::Next => {}
                 Step::Done => break,
                 Step::Fail(e) => return Err(e),
@@ -107,7 +112,8 @@ pub(super) fn search(
     let (done_tx, done_rx) = crossbeam_channel::unbounded();
     std::thread::scope(|scope| {
         for _ in 0..lanes {
-            let (lane, steps, next, needed, done_tx) = (&lane, &steps, &next, &needed, done_tx.clone());
+            let (lane, steps, next, needed, given, done_tx) =
+                (&lane, &steps, &next, &needed, &given, done_tx.clone());
             scope.spawn(move || {
                 loop {
                     // Relaxed: the counters order nothing but themselves.
@@ -116,7 +122,7 @@ pub(super) fn search(
                         return;
                     }
                     let abandon = || i > needed.load(Ordering::Relaxed);
-                    let Some(mut r) = lane.attempt_unless(steps[i], &abandon) else { return };
+                    let Some(mut r) = lane.attempt_unless(steps[i], Some(given), &abandon) else { return };
                     // An accepted attempt or an unreachable pose ends the search at `i`
                     // whatever the earlier attempts give, so nothing after it is needed:
                     // the other lane stops now, not once the search has taken every
