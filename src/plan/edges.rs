@@ -28,6 +28,10 @@ use crate::model::target::{FlangeSample, TargetMotion};
 /// Where inside a step the tracking is checked (fractions of Δt).
 pub const CHECK_POINTS: [f64; 3] = [0.25, 0.5, 0.75];
 
+/// The check point at the midpoint s = ½, where Simpson's rule takes the power.
+const MID_CHECK: usize = 1;
+const _: () = assert!(CHECK_POINTS[MID_CHECK] == 0.5);
+
 /// Why an edge was rejected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EdgeRejection {
@@ -92,13 +96,20 @@ impl Hermite {
         Self { qa, qb, va_dt: va * dt, vb_dt: vb * dt, dt }
     }
 
-    /// Position, velocity and acceleration at fraction `s` of the step.
-    pub fn at(&self, s: f64) -> (f64, f64, f64) {
+    /// Position at fraction `s` of the step.
+    #[inline]
+    pub fn position(&self, s: f64) -> f64 {
         let (s2, s3) = (s * s, s * s * s);
-        let p = (2.0 * s3 - 3.0 * s2 + 1.0) * self.qa
+        (2.0 * s3 - 3.0 * s2 + 1.0) * self.qa
             + (s3 - 2.0 * s2 + s) * self.va_dt
             + (-2.0 * s3 + 3.0 * s2) * self.qb
-            + (s3 - s2) * self.vb_dt;
+            + (s3 - s2) * self.vb_dt
+    }
+
+    /// Position, velocity and acceleration at fraction `s` of the step.
+    pub fn at(&self, s: f64) -> (f64, f64, f64) {
+        let s2 = s * s;
+        let p = self.position(s);
         let v = ((6.0 * s2 - 6.0 * s) * (self.qa - self.qb)
             + (3.0 * s2 - 4.0 * s + 1.0) * self.va_dt
             + (3.0 * s2 - 2.0 * s) * self.vb_dt)
@@ -237,19 +248,25 @@ impl<'a> EdgeJudge<'a> {
                 return Err(EdgeRejection::PositionLimit);
             }
         }
+        // The flange pose at each check point by the closed-form FK, from one sin/cos per
+        // joint; the midpoint's serve the energy's Newton–Euler pass below as well.
+        let mut mid = [(0.0, 1.0); N_JOINTS];
         for (k, &s) in CHECK_POINTS.iter().enumerate() {
-            let (q, _, _) = Self::state(&seg, s);
-            let pose = self.robot.fk(&q);
+            let q = JointVector::from_fn(|i, _| seg[i].position(s));
+            let sc = self.robot.dh_sin_cos(&q);
+            let (p, r) = self.robot.fk_from_sin_cos(&sc);
             let want = &self.checks[k].pose;
-            let dp = (pose.translation.vector - want.translation.vector).norm();
-            if dp > self.tol_position_m
-                || rotation_angle(pose.rotation.matrix(), want.rotation.matrix()) > self.tol_rotation_rad
+            if (p - want.translation.vector).norm() > self.tol_position_m
+                || rotation_angle(&r, want.rotation.matrix()) > self.tol_rotation_rad
             {
                 return Err(EdgeRejection::LeavesPath);
             }
+            if k == MID_CHECK {
+                mid = sc;
+            }
         }
-        let (q, qd, qdd) = Self::state(&seg, 0.5);
-        let tau = self.dynamics.inverse_dynamics(&q, &qd, &qdd).total_nm;
+        let (_, qd, qdd) = Self::state(&seg, 0.5);
+        let tau = self.dynamics.inverse_dynamics_from_sin_cos(&mid, &qd, &qdd).total_nm;
         Ok(self.dt / 6.0 * (a.power_w + 4.0 * joint_power_w(&tau, &qd) + b.power_w))
     }
 }
@@ -400,6 +417,65 @@ mod tests {
         let (pb, vb, _) = h.at(s + ds);
         assert!(((pb - pa) / (ds * 0.7) - va).abs() < 1e-5);
         assert!(((vb - va) / (ds * 0.7) - aa).abs() < 1e-4);
+    }
+
+    /// The judge as it was before the closed-form FK and the shared midpoint sin/cos:
+    /// `Robot::fk` and a full RNEA.
+    fn judge_by_generic_fk(j: &EdgeJudge<'_>, a: &Node, b: &Node) -> Result<f64, EdgeRejection> {
+        let seg = j.segments(a, b);
+        let l = &j.robot.limits;
+        if (0..N_JOINTS).any(|i| seg[i].max_speed() > l.qd_max_rad_s[i]) {
+            return Err(EdgeRejection::VelocityLimit);
+        }
+        for i in 0..N_JOINTS {
+            if seg[i].max_acceleration() > l.qdd_max_rad_s2[i] {
+                return Err(EdgeRejection::AccelerationLimit);
+            }
+            let (lo, hi) = seg[i].position_range();
+            if lo < l.q_min_rad[i] || hi > l.q_max_rad[i] {
+                return Err(EdgeRejection::PositionLimit);
+            }
+        }
+        for (k, &s) in CHECK_POINTS.iter().enumerate() {
+            let pose = j.robot.fk(&EdgeJudge::state(&seg, s).0);
+            let want = &j.checks[k].pose;
+            if (pose.translation.vector - want.translation.vector).norm() > j.tol_position_m
+                || rotation_angle(pose.rotation.matrix(), want.rotation.matrix()) > j.tol_rotation_rad
+            {
+                return Err(EdgeRejection::LeavesPath);
+            }
+        }
+        let (q, qd, qdd) = EdgeJudge::state(&seg, 0.5);
+        let tau = j.dynamics.inverse_dynamics(&q, &qd, &qdd).total_nm;
+        Ok(j.dt / 6.0 * (a.power_w + 4.0 * joint_power_w(&tau, &qd) + b.power_w))
+    }
+
+    #[test]
+    fn every_edge_of_example_1_is_judged_as_by_the_generic_fk() {
+        use crate::config::robot::load_robot;
+        use crate::config::scenario::load_scenario;
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/config/scenarios/example1.toml");
+        let s = load_scenario(std::path::Path::new(path)).unwrap();
+        let robot = load_robot(&s.robot_file).unwrap();
+        let dynamics = Dynamics::new(&robot);
+        let mut judged = [0usize; 2];
+        for n_dis in [20, 25, 32, 40, 50] {
+            let space = SolutionSpace::build(&robot, &dynamics, &s.motion, s.t_p_s, n_dis).unwrap();
+            for w in space.layers.windows(2) {
+                let dt = w[1].t_s - w[0].t_s;
+                let j = EdgeJudge::new(&robot, &dynamics, &s.motion, &s.tolerances, &s.planner, w[0].t_s, dt);
+                for a in &w[0].nodes {
+                    for b in &w[1].nodes {
+                        let got = j.judge(a, b);
+                        // The same decision, reason and energy bits.
+                        assert_eq!(got, judge_by_generic_fk(&j, a, b), "N_dis {n_dis}, t {}", w[0].t_s);
+                        judged[usize::from(got.is_ok())] += 1;
+                    }
+                }
+            }
+        }
+        // Both outcomes occur, many times.
+        assert!(judged[0] > 1000 && judged[1] > 1000, "{judged:?}");
     }
 
     #[test]

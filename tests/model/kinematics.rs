@@ -218,3 +218,49 @@ fn manipulability_vanishes_at_each_singularity_class() {
     assert!(robot.singularity(&elbow).elbow);
     assert!(robot.manipulability(&elbow) < 1e-9);
 }
+
+/// `fk_from_sin_cos` as a pose, for comparing with `fk`.
+fn closed_form_fk(robot: &Robot, q: &JointVector) -> IsometryMatrix3<f64> {
+    let (p, r) = robot.fk_from_sin_cos(&robot.dh_sin_cos(q));
+    IsometryMatrix3::from_parts(p.into(), nalgebra::Rotation3::from_matrix_unchecked(r))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// The closed-form FK of the edge checks is the DH chain of `fk`, summed in another
+    /// order: equal to rounding, anywhere (beyond the ranges too) and on a moved base.
+    #[test]
+    fn closed_form_fk_equals_the_dh_chain(
+        q in proptest::collection::vec(-7.0f64..7.0, 6),
+        base in proptest::collection::vec(-1.5f64..1.5, 6),
+    ) {
+        let mut robot = kr60();
+        let q = JointVector::from_column_slice(&q);
+        for moved in [false, true] {
+            if moved {
+                robot.base = IsometryMatrix3::new(
+                    Vector3::new(base[0], base[1], base[2]),
+                    Vector3::new(base[3], base[4], base[5]),
+                );
+            }
+            let (want, got) = (robot.fk(&q), closed_form_fk(&robot, &q));
+            let dp = (want.translation.vector - got.translation.vector).amax();
+            let dr = (want.rotation.matrix() - got.rotation.matrix()).amax();
+            prop_assert!(dp < 1e-12 && dr < 1e-12, "q = {q:?}, base moved {moved}: {dp} m, {dr}");
+        }
+    }
+
+    /// FK∘IK through the closed-form FK: every IK solution of a pose reaches it.
+    #[test]
+    fn closed_form_fk_ik_round_trip(q in arb_q(&kr60())) {
+        let robot = kr60();
+        let pose = closed_form_fk(&robot, &q);
+        let sols = robot.ik(&pose).unwrap();
+        prop_assert!(sols.solutions.iter().any(|s| (s.q - q).amax() < 1e-7));
+        for s in &sols.solutions {
+            let (dp, dr) = pose_error(&closed_form_fk(&robot, &s.q), &pose);
+            prop_assert!(dp < 1e-9 && dr < 1e-9, "branch {} error {dp} m {dr} rad", s.branch);
+        }
+    }
+}

@@ -172,17 +172,28 @@ impl Dynamics {
         qdd: &JointVector,
         base_acc: Vector3<f64>,
     ) -> ForwardPass {
+        let sc = std::array::from_fn(|i| (q[i] + self.links[i].theta_offset_rad).sin_cos());
+        (self.forward_from_sin_cos(&sc, qd, qdd, base_acc), sc)
+    }
+
+    /// [`Dynamics::forward`] with sin/cos of the DH angles given.
+    #[inline(always)]
+    fn forward_from_sin_cos(
+        &self,
+        sc: &[(f64, f64); N_JOINTS],
+        qd: &JointVector,
+        qdd: &JointVector,
+        base_acc: Vector3<f64>,
+    ) -> [LinkKinematics; N_JOINTS] {
         let mut kin =
             [LinkKinematics { omega: Vector3::zeros(), alpha: Vector3::zeros(), acc: Vector3::zeros() };
                 N_JOINTS];
-        let mut sc = [(0.0, 1.0); N_JOINTS];
         let mut omega = Vector3::zeros();
         let mut alpha = Vector3::zeros();
         let mut acc = base_acc;
         for i in 0..N_JOINTS {
             let l = &self.links[i];
-            let (st, ct) = (q[i] + l.theta_offset_rad).sin_cos();
-            sc[i] = (st, ct);
+            let (st, ct) = sc[i];
             // In frame i−1 the joint axis is e_z, so ω × (e_z qd) = (ω_y qd, −ω_x qd, 0).
             let w_in = Vector3::new(omega.x, omega.y, omega.z + qd[i]);
             let a_in = Vector3::new(alpha.x + omega.y * qd[i], alpha.y - omega.x * qd[i], alpha.z + qdd[i]);
@@ -196,7 +207,7 @@ impl Dynamics {
             alpha = alpha_i;
             acc = acc_i;
         }
-        (kin, sc)
+        kin
     }
 
     /// Rigid-body joint torques τ(q, q̇, q̈) of links and payload under gravity, without
@@ -253,6 +264,21 @@ impl Dynamics {
     /// Full inverse dynamics: rigid-body torques, friction, and their sum.
     pub fn inverse_dynamics(&self, q: &JointVector, qd: &JointVector, qdd: &JointVector) -> JointTorques {
         let rigid_nm = self.rigid_body_torques(q, qd, qdd);
+        let friction_nm = self.friction_torques(qd);
+        JointTorques { rigid_nm, friction_nm, total_nm: rigid_nm + friction_nm }
+    }
+
+    /// [`Dynamics::inverse_dynamics`] with the sines and cosines of the DH angles
+    /// θ_i = q_i + offset_i already known ([`Robot::dh_sin_cos`] of the robot this was
+    /// built from: the same bits as computed here), for a caller that needed them first.
+    pub fn inverse_dynamics_from_sin_cos(
+        &self,
+        sc: &[(f64, f64); N_JOINTS],
+        qd: &JointVector,
+        qdd: &JointVector,
+    ) -> JointTorques {
+        let kin = self.forward_from_sin_cos(sc, qd, qdd, self.base_acc_m_s2);
+        let rigid_nm = self.backward(&kin, sc);
         let friction_nm = self.friction_torques(qd);
         JointTorques { rigid_nm, friction_nm, total_nm: rigid_nm + friction_nm }
     }

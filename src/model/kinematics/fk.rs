@@ -65,6 +65,42 @@ impl Robot {
         Frames { frames }
     }
 
+    /// Sine and cosine of every DH angle θ_i = q_i + offset_i at `q`, each computed once:
+    /// what [`Robot::fk_from_sin_cos`] and the Newton–Euler recursion
+    /// ([`crate::model::dynamics::Dynamics::inverse_dynamics_from_sin_cos`]) take.
+    #[inline]
+    pub fn dh_sin_cos(&self, q: &JointVector) -> [(f64, f64); N_JOINTS] {
+        std::array::from_fn(|i| self.theta(i, q[i]).sin_cos())
+    }
+
+    /// The flange position and rotation in the ground frame (Eq. 5) from the sines and
+    /// cosines of the DH angles ([`Robot::dh_sin_cos`]), in closed form: the chain
+    /// `T_base · Π Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)` multiplied out column by column.
+    /// Right-multiplying the rotation by Rz(θ) mixes its first two columns, by Rx(α) its
+    /// last two, and row i moves the origin by d_i along the old z and a_i along the new x,
+    /// so no matrix is built or multiplied: about a third of [`Robot::fk`]'s arithmetic
+    /// (the graph's edge checks call it tens of thousands of times per plan). Equal to
+    /// `fk` up to rounding (the products are summed in another order).
+    pub fn fk_from_sin_cos(&self, sc: &[(f64, f64); N_JOINTS]) -> (Vector3<f64>, Matrix3<f64>) {
+        let r = self.base.rotation.matrix();
+        let (mut x, mut y, mut z) =
+            (r.column(0).into_owned(), r.column(1).into_owned(), r.column(2).into_owned());
+        let mut p = self.base.translation.vector;
+        for (row, &(st, ct)) in self.dh.iter().zip(sc) {
+            let (sa, ca) = row.sin_cos_alpha();
+            // R·Rz(θ): x' = x cos θ + y sin θ, y' = y cos θ − x sin θ; z stays.
+            let xt = x * ct + y * st;
+            let yt = y * ct - x * st;
+            // Tz(d) Tx(a): d along z (which Rz left alone), then a along the new x.
+            p += z * row.d_m + xt * row.a_m;
+            // ·Rx(α): y'' = y' cos α + z sin α, z'' = z cos α − y' sin α.
+            y = yt * ca + z * sa;
+            z = z * ca - yt * sa;
+            x = xt;
+        }
+        (p, Matrix3::from_columns(&[x, y, z]))
+    }
+
     /// The flange pose in the ground frame at joint position `q` (rad).
     pub fn fk(&self, q: &JointVector) -> IsometryMatrix3<f64> {
         let mut t = self.base;
