@@ -28,6 +28,10 @@ use crate::model::target::{FlangeSample, TargetMotion};
 /// Where inside a step the tracking is checked (fractions of Δt).
 pub const CHECK_POINTS: [f64; 3] = [0.25, 0.5, 0.75];
 
+/// Slack of [`Hermite::position_bounds`] (rad): far above the rounding of the bounds and of
+/// the exact range (~1e-15 rad), far below anything a joint range is measured in.
+pub const BOUND_SLACK_RAD: f64 = 1e-9;
+
 /// The check point at the midpoint s = ½, where Simpson's rule takes the power.
 const MID_CHECK: usize = 1;
 const _: () = assert!(CHECK_POINTS[MID_CHECK] == 0.5);
@@ -168,6 +172,19 @@ impl Hermite {
         (lo, hi)
     }
 
+    /// Bounds on the position over the segment from its largest speed `max_speed` (as
+    /// [`Hermite::max_speed`] gives it): from either end the joint moves at most
+    /// `max_speed · Δt · s`, so it stays within `(q_a + q_b ± max_speed · Δt) / 2`, widened by
+    /// [`BOUND_SLACK_RAD`] to cover rounding. Wider than [`Hermite::position_range`] but a
+    /// few operations instead of a root search: when they lie inside a joint's range, so
+    /// does the exact range.
+    #[inline]
+    pub fn position_bounds(&self, max_speed: f64) -> (f64, f64) {
+        let mid = 0.5 * (self.qa + self.qb);
+        let half = 0.5 * max_speed * self.dt + BOUND_SLACK_RAD;
+        (mid - half, mid + half)
+    }
+
     /// Largest |q̈| on the segment (it is linear in s, so at an end).
     pub fn max_acceleration(&self) -> f64 {
         self.at(0.0).2.abs().max(self.at(1.0).2.abs())
@@ -234,8 +251,10 @@ impl<'a> EdgeJudge<'a> {
     pub fn judge(&self, a: &Node, b: &Node) -> Result<f64, EdgeRejection> {
         let seg = self.segments(a, b);
         let l = &self.robot.limits;
+        let mut speed = [0.0; N_JOINTS];
         for i in 0..N_JOINTS {
-            if seg[i].max_speed() > l.qd_max_rad_s[i] {
+            speed[i] = seg[i].max_speed();
+            if speed[i] > l.qd_max_rad_s[i] {
                 return Err(EdgeRejection::VelocityLimit);
             }
         }
@@ -243,9 +262,15 @@ impl<'a> EdgeJudge<'a> {
             if seg[i].max_acceleration() > l.qdd_max_rad_s2[i] {
                 return Err(EdgeRejection::AccelerationLimit);
             }
-            let (lo, hi) = seg[i].position_range();
-            if lo < l.q_min_rad[i] || hi > l.q_max_rad[i] {
-                return Err(EdgeRejection::PositionLimit);
+            // Most segments stay well inside the range: the speed bound settles those, and
+            // only the rest need the exact extrema (the same decision either way). NaN
+            // bounds fall through to the exact test.
+            let (lo, hi) = seg[i].position_bounds(speed[i]);
+            if !(lo >= l.q_min_rad[i] && hi <= l.q_max_rad[i]) {
+                let (lo, hi) = seg[i].position_range();
+                if lo < l.q_min_rad[i] || hi > l.q_max_rad[i] {
+                    return Err(EdgeRejection::PositionLimit);
+                }
             }
         }
         // The flange pose at each check point by the closed-form FK, from one sin/cos per
@@ -411,6 +436,9 @@ mod tests {
             vmax = vmax.max(v.abs());
         }
         assert!((vmax - h.max_speed()).abs() < 1e-6);
+        // The speed bounds contain the exact range.
+        let (blo, bhi) = h.position_bounds(h.max_speed());
+        assert!(blo <= lo && bhi >= hi, "[{blo}, {bhi}] does not contain [{lo}, {hi}]");
         // Velocity and acceleration are the derivatives of position (per unit time).
         let (s, ds) = (0.37, 1e-6);
         let (pa, va, aa) = h.at(s);
@@ -450,16 +478,18 @@ mod tests {
         Ok(j.dt / 6.0 * (a.power_w + 4.0 * joint_power_w(&tau, &qd) + b.power_w))
     }
 
+    /// Examples 1 and 3 (example 2's wrist is continuously singular: its graphs are the
+    /// coupled planner's), at the N_dis example 1's search tries.
     #[test]
-    fn every_edge_of_example_1_is_judged_as_by_the_generic_fk() {
+    fn every_edge_of_examples_1_and_3_is_judged_as_by_the_generic_fk() {
         use crate::config::robot::load_robot;
         use crate::config::scenario::load_scenario;
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/config/scenarios/example1.toml");
-        let s = load_scenario(std::path::Path::new(path)).unwrap();
-        let robot = load_robot(&s.robot_file).unwrap();
-        let dynamics = Dynamics::new(&robot);
         let mut judged = [0usize; 2];
-        for n_dis in [20, 25, 32, 40, 50] {
+        for (example, n_dis) in [1, 3].into_iter().flat_map(|e| [20, 25, 32, 40, 50].map(|n| (e, n))) {
+            let path = format!("{}/config/scenarios/example{example}.toml", env!("CARGO_MANIFEST_DIR"));
+            let s = load_scenario(std::path::Path::new(&path)).unwrap();
+            let robot = load_robot(&s.robot_file).unwrap();
+            let dynamics = Dynamics::new(&robot);
             let space = SolutionSpace::build(&robot, &dynamics, &s.motion, s.t_p_s, n_dis).unwrap();
             for w in space.layers.windows(2) {
                 let dt = w[1].t_s - w[0].t_s;
@@ -468,7 +498,8 @@ mod tests {
                     for b in &w[1].nodes {
                         let got = j.judge(a, b);
                         // The same decision, reason and energy bits.
-                        assert_eq!(got, judge_by_generic_fk(&j, a, b), "N_dis {n_dis}, t {}", w[0].t_s);
+                        let want = judge_by_generic_fk(&j, a, b);
+                        assert_eq!(got, want, "example {example}, N_dis {n_dis}, t {}", w[0].t_s);
                         judged[usize::from(got.is_ok())] += 1;
                     }
                 }
