@@ -190,12 +190,11 @@ fn build_layer(
         Layer { t_s, flange, nodes: Vec::with_capacity(candidates.len()), dropped: Dropped::default() };
     for c in candidates.iter() {
         rates.clear();
-        // One set of DH frames per regular candidate serves the singularity test, J and J̇.
-        let regular = c
-            .family
-            .is_none()
-            .then(|| robot.fk_frames(&c.q))
-            .filter(|f| !robot.singularity_in(&c.q, f).any());
+        // One sin/cos per joint and one set of DH frames per regular candidate serve the
+        // singularity test, J, J̇ and its node's Newton–Euler pass.
+        let sc = c.family.is_none().then(|| robot.dh_sin_cos(&c.q));
+        let regular =
+            sc.map(|sc| robot.fk_frames_from_sin_cos(&sc)).filter(|f| !robot.singularity_in(&c.q, f).any());
         if let Some(frames) = regular {
             rates.push(jacobian_rates(&c.q, &frames, &flange));
         } else {
@@ -214,7 +213,12 @@ fn build_layer(
                 layer.dropped.acceleration_limit += 1;
                 continue;
             }
-            let tau = dynamics.inverse_dynamics(&q, &qd, &qdd).total_nm;
+            let tau = match (source, sc) {
+                // Jacobian rates are at the candidate's own q.
+                (RateSource::Jacobian, Some(sc)) => dynamics.inverse_dynamics_from_sin_cos(&sc, &qd, &qdd),
+                _ => dynamics.inverse_dynamics(&q, &qd, &qdd),
+            }
+            .total_nm;
             layer.nodes.push(Node {
                 q,
                 qd,

@@ -8,6 +8,12 @@ use crate::model::robot::{DhRow, JointVector, N_JOINTS, Robot};
 #[inline]
 pub fn dh_transform(row: &DhRow, theta_rad: f64) -> IsometryMatrix3<f64> {
     let (st, ct) = theta_rad.sin_cos();
+    dh_transform_from_sin_cos(row, st, ct)
+}
+
+/// [`dh_transform`] for a DH angle given by its sine and cosine.
+#[inline]
+pub fn dh_transform_from_sin_cos(row: &DhRow, st: f64, ct: f64) -> IsometryMatrix3<f64> {
     IsometryMatrix3::from_parts(
         Translation3::new(row.a_m * ct, row.a_m * st, row.d_m),
         dh_rotation(row, st, ct),
@@ -58,9 +64,16 @@ impl Robot {
 
     /// Every DH frame at joint position `q` (rad), in the ground frame.
     pub fn fk_frames(&self, q: &JointVector) -> Frames {
+        self.fk_frames_from_sin_cos(&self.dh_sin_cos(q))
+    }
+
+    /// [`Robot::fk_frames`] from the sines and cosines of the DH angles
+    /// ([`Robot::dh_sin_cos`]): the same bits, for a caller that needs them again.
+    pub fn fk_frames_from_sin_cos(&self, sc: &[(f64, f64); N_JOINTS]) -> Frames {
         let mut frames = [self.base; N_JOINTS + 1];
         for i in 0..N_JOINTS {
-            frames[i + 1] = frames[i] * dh_transform(&self.dh[i], self.theta(i, q[i]));
+            let (st, ct) = sc[i];
+            frames[i + 1] = frames[i] * dh_transform_from_sin_cos(&self.dh[i], st, ct);
         }
         Frames { frames }
     }
