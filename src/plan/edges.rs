@@ -274,11 +274,13 @@ impl<'a> EdgeJudge<'a> {
             }
         }
         // The flange pose at each check point by the closed-form FK, from one sin/cos per
-        // joint; the midpoint's serve the energy's Newton–Euler pass below as well.
+        // joint. The midpoint's serve the energy's Newton–Euler pass below as well, so they
+        // are libm's (the energy keeps its bits); the others only decide, so the cheaper
+        // ones do.
         let mut mid = [(0.0, 1.0); N_JOINTS];
         for (k, &s) in CHECK_POINTS.iter().enumerate() {
             let q = JointVector::from_fn(|i, _| seg[i].position(s));
-            let sc = self.robot.dh_sin_cos(&q);
+            let sc = if k == MID_CHECK { self.robot.dh_sin_cos(&q) } else { self.robot.dh_sin_cos_fast(&q) };
             let (p, r) = self.robot.fk_from_sin_cos(&sc);
             let want = &self.checks[k].pose;
             if (p - want.translation.vector).norm() > self.tol_position_m

@@ -86,6 +86,13 @@ impl Robot {
         std::array::from_fn(|i| self.theta(i, q[i]).sin_cos())
     }
 
+    /// [`Robot::dh_sin_cos`] by [`super::sincos::sin_cos`]: within an ulp or two of it, not
+    /// bit-equal, and cheaper. For values that only decide (the edge checks' tolerances).
+    #[inline]
+    pub fn dh_sin_cos_fast(&self, q: &JointVector) -> [(f64, f64); N_JOINTS] {
+        std::array::from_fn(|i| super::sincos::sin_cos(self.theta(i, q[i])))
+    }
+
     /// The flange position and rotation in the ground frame (Eq. 5) from the sines and
     /// cosines of the DH angles ([`Robot::dh_sin_cos`]), in closed form: the chain
     /// `T_base · Π Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)` multiplied out column by column.
