@@ -302,11 +302,23 @@ impl LayeredGraph {
         skip: impl Fn(usize, usize, usize) -> bool,
     ) -> Option<GraphPath> {
         let n = self.n_layers();
-        let mut dist = vec![0.0; self.layer_sizes[0]];
-        let mut parents: Vec<Vec<usize>> = vec![vec![usize::MAX; self.layer_sizes[0]]];
+        // One flat parent table and two distance rows for the whole DP: k-best runs it once
+        // per layer of the optimum, and per-layer vectors were most of its cost.
+        let widest = self.layer_sizes.iter().copied().max().unwrap_or(0);
+        let mut start = Vec::with_capacity(n + 1);
+        start.push(0);
+        for &size in &self.layer_sizes {
+            start.push(start[start.len() - 1] + size);
+        }
+        let mut parents = vec![usize::MAX; start[n]];
+        let mut dist = vec![0.0; widest];
+        let mut nd = vec![f64::INFINITY; widest];
+        dist.truncate(self.layer_sizes[0]);
         for (j, layer) in edges.iter().enumerate() {
-            let mut nd = vec![f64::INFINITY; self.layer_sizes[j + 1]];
-            let mut par = vec![usize::MAX; self.layer_sizes[j + 1]];
+            let size = self.layer_sizes[j + 1];
+            nd.clear();
+            nd.resize(size, f64::INFINITY);
+            let par = &mut parents[start[j + 1]..start[j + 2]];
             for &(a, b, c) in layer {
                 let cand = dist[a] + c;
                 if cand < nd[b] && !skip(j, a, b) {
@@ -314,8 +326,7 @@ impl LayeredGraph {
                     par[b] = a;
                 }
             }
-            dist = nd;
-            parents.push(par);
+            std::mem::swap(&mut dist, &mut nd);
         }
         let (best, cost) = dist
             .iter()
@@ -327,7 +338,7 @@ impl LayeredGraph {
         let mut nodes = vec![0; n];
         nodes[n - 1] = best;
         for j in (1..n).rev() {
-            nodes[j - 1] = parents[j][nodes[j]];
+            nodes[j - 1] = parents[start[j] + nodes[j]];
         }
         Some(GraphPath { nodes, cost })
     }
