@@ -106,7 +106,7 @@ impl Attempt {
     /// Fits π_SL now with `planner`'s threads (the search does so where the attempt is
     /// accepted, while the other lane stops).
     pub(super) fn fit_baseline(&mut self, planner: &Planner<'_>) {
-        self.baseline_sl = Some(planner.baseline(self.n_dis, &self.space, &self.graph));
+        self.baseline_sl = Some(planner.baseline(self.n_dis, &self.space, &self.graph, &self.alternatives));
     }
 }
 
@@ -393,18 +393,30 @@ impl<'a> Planner<'a> {
     /// itself would have.
     pub(super) fn complete(&self, a: Attempt) -> Result<PlanAtNdis, PlanError> {
         let Attempt { n_dis, space, graph, alternatives, chosen, verification, wrench_rows, baseline_sl } = a;
-        let baseline_sl = baseline_sl.unwrap_or_else(|| self.baseline(n_dis, &space, &graph))?;
+        let baseline_sl =
+            baseline_sl.unwrap_or_else(|| self.baseline(n_dis, &space, &graph, &alternatives))?;
         Ok(PlanAtNdis { n_dis, space, graph, alternatives, chosen, baseline_sl, verification, wrench_rows })
     }
 
-    /// π_SL: the least-displacement path on the attempt's graph, fitted.
+    /// π_SL: the least-displacement path on the attempt's graph, fitted. A fit depends on
+    /// the path's nodes alone, so where π_SL runs through the same nodes as one of the
+    /// alternatives already fitted (on example 1 it is π_Opt itself) that fit is taken
+    /// as it is, with π_SL's own graph cost, instead of being computed again.
     fn baseline(
         &self,
         n_dis: usize,
         space: &SolutionSpace,
         graph: &EnergyGraph,
+        alternatives: &[Candidate],
     ) -> Result<Candidate, PlanError> {
         let sl = graph.displacement.shortest_path().map_err(|d| disconnected(n_dis, space, graph, d))?;
+        if let Some(same) = alternatives.iter().find(|c| c.path.nodes == sl.nodes) {
+            return Ok(Candidate {
+                path: sl,
+                max_jerk_rad_s3: same.max_jerk_rad_s3,
+                trajectory: same.trajectory.clone(),
+            });
+        }
         Ok(self.candidates(space, vec![sl])?.remove(0))
     }
 

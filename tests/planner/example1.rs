@@ -164,6 +164,12 @@ fn example1_meets_every_constraint_of_eq9() {
     assert!(
         plan.graph.energy.path_cost(&plan.baseline_sl.path.nodes) >= plan.alternatives[0].path.cost - 1e-9
     );
+    // Here π_SL runs through π_Opt's nodes, so the planner takes π_Opt's fit for it: the
+    // same as fitting π_SL afresh, and π_SL keeps its own (displacement) cost.
+    let sl = &plan.baseline_sl;
+    assert_eq!(sl.path.nodes, plan.optimal().path.nodes);
+    assert_eq!(planner(&s, &r).candidate(&plan.space, sl.path.clone()).unwrap(), *sl);
+    assert!((sl.path.cost - plan.graph.displacement.path_cost(&sl.path.nodes)).abs() <= 1e-12 * sl.path.cost);
 }
 
 #[test]
