@@ -121,11 +121,20 @@ impl LayeredGraph {
     /// end (any node of the last layer, cost 0), by one forward DP sweep over the DAG.
     /// Ties go to the lowest node index, so the result is deterministic.
     pub fn shortest_path(&self) -> Result<GraphPath, Disconnected> {
+        self.shortest_path_starting(None)
+    }
+
+    /// [`LayeredGraph::shortest_path`] from layer-0 node `start` only, if given: the other
+    /// first-layer nodes start at +∞ instead of 0, which is what cutting their outgoing
+    /// edges to +∞ did (no candidate through them is ever finite).
+    fn shortest_path_starting(&self, start: Option<usize>) -> Result<GraphPath, Disconnected> {
         let n = self.n_layers();
         if n == 0 || self.layer_sizes[0] == 0 {
             return Err(Disconnected { layer: 0 });
         }
-        let mut dist: Vec<f64> = vec![0.0; self.layer_sizes[0]];
+        let mut dist: Vec<f64> = (0..self.layer_sizes[0])
+            .map(|a| if start.is_none_or(|s| s == a) { 0.0 } else { f64::INFINITY })
+            .collect();
         let mut parents: Vec<Vec<usize>> = Vec::with_capacity(n);
         parents.push(vec![usize::MAX; self.layer_sizes[0]]);
         for j in 0..n - 1 {
@@ -345,15 +354,13 @@ impl LayeredGraph {
 
     /// The cheapest path starting at node `start` of layer 0.
     pub fn shortest_path_from(&self, start: usize) -> Result<GraphPath, Disconnected> {
-        let mut g = self.clone();
-        // Only `start` may begin a path: cut every other first-layer node's outgoing edges.
-        if self.n_layers() > 1 {
-            let next = self.layer_sizes[1];
-            for a in (0..self.layer_sizes[0]).filter(|&a| a != start) {
-                g.layer_costs_mut(0)[a * next..(a + 1) * next].fill(f64::INFINITY);
-            }
-        }
-        let p = g.shortest_path()?;
+        // Only `start` may begin a path (the branch table asks once per start node, so the
+        // graph is not copied to cut the others' edges). A single layer has no edges to cut.
+        let p = if self.n_layers() > 1 {
+            self.shortest_path_starting(Some(start))?
+        } else {
+            self.shortest_path()?
+        };
         if p.nodes[0] != start {
             return Err(Disconnected { layer: 1 });
         }
@@ -446,6 +453,23 @@ mod tests {
                         prop_assert!(paths.contains(&p.nodes));
                     }
                 }
+            }
+        }
+
+        /// From each start node (and one past the last): the same result as the DP on a
+        /// copy whose other first-layer edges are cut, as it used to be computed.
+        #[test]
+        fn shortest_path_from_is_the_dp_with_the_other_starts_cut(g in arb_graph()) {
+            for start in 0..=g.layer_sizes[0] {
+                let mut cut = g.clone();
+                let next = g.layer_sizes[1];
+                for a in (0..g.layer_sizes[0]).filter(|&a| a != start) {
+                    cut.layer_costs_mut(0)[a * next..(a + 1) * next].fill(f64::INFINITY);
+                }
+                let want = cut.shortest_path().and_then(|p| {
+                    if p.nodes[0] == start { Ok(p) } else { Err(Disconnected { layer: 1 }) }
+                });
+                prop_assert_eq!(g.shortest_path_from(start), want);
             }
         }
     }
