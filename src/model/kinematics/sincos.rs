@@ -1,29 +1,27 @@
 //! Sine and cosine of one angle from one range reduction: the edge checks of the graph
-//! (§4.3.2) evaluate the closed-form FK at ~100 000 joint states per plan, and libm's
-//! `sincos` spends over half of each evaluation there. For |x| < 10⁵ (every joint angle)
+//! (§4.3.2) take ~100 000 of them per plan for the closed-form FK, and libm's `sincos`
+//! cost more than the FK itself. For |x| < 10⁵ (every joint angle)
 //! this is the fdlibm/musl algorithm: x = n·π/2 + r with a two-part Cody–Waite π/2 (the
 //! first product exact), then the minimax kernels `__sin`/`__cos` on |r| ≤ π/4. Within an
 //! ulp or two of libm, not bit-equal to it: use it where the values decide something (a
 //! tolerance test), not where they are written out (the plan file keeps libm's bits).
 
-/// 2/π.
-const INV_PIO2: f64 = 6.366_197_723_675_814e-1;
 /// The first 33 bits of π/2: n · PIO2_1 is exact for |n| < 2²⁰.
-const PIO2_1: f64 = 1.570_796_326_734_125_6;
+const PIO2_1: f64 = 1.5707963267341256;
 /// π/2 − PIO2_1.
-const PIO2_1T: f64 = 6.077_100_506_506_192e-11;
+const PIO2_1T: f64 = 6.077100506506192e-11;
 /// 1.5 · 2⁵²: adding and subtracting it rounds to the nearest integer (|v| < 2⁵¹).
 const ROUND: f64 = 6_755_399_441_055_744.0;
 
 /// sin(r) for |r| ≤ π/4 (musl `__sin` with no tail).
 #[inline(always)]
 fn kernel_sin(r: f64) -> f64 {
-    const S1: f64 = -1.666_666_666_666_663_2e-1;
-    const S2: f64 = 8.333_333_333_322_49e-3;
-    const S3: f64 = -1.984_126_982_985_795e-4;
-    const S4: f64 = 2.755_731_370_707_007e-6;
-    const S5: f64 = -2.505_076_025_340_686_3e-8;
-    const S6: f64 = 1.589_690_995_211_55e-10;
+    const S1: f64 = -0.16666666666666632;
+    const S2: f64 = 0.00833333333332249;
+    const S3: f64 = -0.0001984126982985795;
+    const S4: f64 = 2.755731370707007e-06;
+    const S5: f64 = -2.5050760253406863e-08;
+    const S6: f64 = 1.58969099521155e-10;
     let z = r * r;
     let w = z * z;
     let rr = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
@@ -33,12 +31,12 @@ fn kernel_sin(r: f64) -> f64 {
 /// cos(r) for |r| ≤ π/4 (musl `__cos` with no tail).
 #[inline(always)]
 fn kernel_cos(r: f64) -> f64 {
-    const C1: f64 = 4.166_666_666_666_660_2e-2;
-    const C2: f64 = -1.388_888_888_887_411e-3;
-    const C3: f64 = 2.480_158_728_947_673e-5;
-    const C4: f64 = -2.755_731_435_139_066_3e-7;
-    const C5: f64 = 2.087_572_321_298_175e-9;
-    const C6: f64 = -1.135_964_755_778_819_5e-11;
+    const C1: f64 = 0.0416666666666666;
+    const C2: f64 = -0.001388888888887411;
+    const C3: f64 = 2.480158728947673e-05;
+    const C4: f64 = -2.7557314351390663e-07;
+    const C5: f64 = 2.087572321298175e-09;
+    const C6: f64 = -1.1359647557788195e-11;
     let z = r * r;
     let w = z * z;
     let rr = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
@@ -50,10 +48,10 @@ fn kernel_cos(r: f64) -> f64 {
 /// (sin x, cos x), each within ~1 ulp of libm's; libm's own for |x| ≥ 10⁵ and NaN.
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() < 1e5) {
+    if x.is_nan() || x.abs() >= 1e5 {
         return x.sin_cos();
     }
-    let n = (x * INV_PIO2 + ROUND) - ROUND;
+    let n = (x * std::f64::consts::FRAC_2_PI + ROUND) - ROUND;
     let r = (x - n * PIO2_1) - n * PIO2_1T;
     let (s, c) = (kernel_sin(r), kernel_cos(r));
     // n is an integer below 10⁵ in magnitude, so the cast is exact.
@@ -85,7 +83,7 @@ mod tests {
         // Around the quadrant boundaries, and tiny and large angles.
         for k in -16..=16 {
             let b = f64::from(k) * std::f64::consts::FRAC_PI_2;
-            for d in [0.0, 1e-300, 1e-17, 1e-12, 1e-6, 0.1, 0.785, 0.7854] {
+            for d in [0.0, 1e-300, 1e-17, 1e-12, 1e-6, 0.1, 0.78, std::f64::consts::FRAC_PI_4, 0.79] {
                 check(b + d);
                 check(b - d);
             }
