@@ -132,6 +132,8 @@ impl Given {
 /// search keeps one of these for all its attempts: the target's motion and its sensor
 /// reading were a third of each attempt's checks. A sample whose time differs from the
 /// table's (to the bit) is computed afresh, so the checks are the same bits either way.
+/// The table is keyed by time only: one belongs to one robot and one target motion (the
+/// search makes a fresh one per call).
 #[derive(Debug, Default)]
 pub struct GivenSamples {
     table: OnceLock<Vec<Given>>,
