@@ -28,6 +28,14 @@ use crate::model::target::{FlangeSample, TargetMotion};
 /// Where inside a step the tracking is checked (fractions of Δt).
 pub const CHECK_POINTS: [f64; 3] = [0.25, 0.5, 0.75];
 
+/// Slack of [`Hermite::position_bounds`] (rad): far above the rounding of the bounds and of
+/// the exact range (~1e-15 rad), far below anything a joint range is measured in.
+pub const BOUND_SLACK_RAD: f64 = 1e-9;
+
+/// The check point at the midpoint s = ½, where Simpson's rule takes the power.
+const MID_CHECK: usize = 1;
+const _: () = assert!(CHECK_POINTS[MID_CHECK] == 0.5);
+
 /// Why an edge was rejected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EdgeRejection {
@@ -92,13 +100,20 @@ impl Hermite {
         Self { qa, qb, va_dt: va * dt, vb_dt: vb * dt, dt }
     }
 
-    /// Position, velocity and acceleration at fraction `s` of the step.
-    pub fn at(&self, s: f64) -> (f64, f64, f64) {
+    /// Position at fraction `s` of the step.
+    #[inline]
+    pub fn position(&self, s: f64) -> f64 {
         let (s2, s3) = (s * s, s * s * s);
-        let p = (2.0 * s3 - 3.0 * s2 + 1.0) * self.qa
+        (2.0 * s3 - 3.0 * s2 + 1.0) * self.qa
             + (s3 - 2.0 * s2 + s) * self.va_dt
             + (-2.0 * s3 + 3.0 * s2) * self.qb
-            + (s3 - s2) * self.vb_dt;
+            + (s3 - s2) * self.vb_dt
+    }
+
+    /// Position, velocity and acceleration at fraction `s` of the step.
+    pub fn at(&self, s: f64) -> (f64, f64, f64) {
+        let s2 = s * s;
+        let p = self.position(s);
         let v = ((6.0 * s2 - 6.0 * s) * (self.qa - self.qb)
             + (3.0 * s2 - 4.0 * s + 1.0) * self.va_dt
             + (3.0 * s2 - 2.0 * s) * self.vb_dt)
@@ -155,6 +170,19 @@ impl Hermite {
             visit(-c / b);
         }
         (lo, hi)
+    }
+
+    /// Bounds on the position over the segment from its largest speed `max_speed` (as
+    /// [`Hermite::max_speed`] gives it): from either end the joint moves at most
+    /// `max_speed · Δt · s`, so it stays within `(q_a + q_b ± max_speed · Δt) / 2`, widened by
+    /// [`BOUND_SLACK_RAD`] to cover rounding. Wider than [`Hermite::position_range`] but a
+    /// few operations instead of a root search: when they lie inside a joint's range, so
+    /// does the exact range.
+    #[inline]
+    pub fn position_bounds(&self, max_speed: f64) -> (f64, f64) {
+        let mid = 0.5 * (self.qa + self.qb);
+        let half = 0.5 * max_speed * self.dt + BOUND_SLACK_RAD;
+        (mid - half, mid + half)
     }
 
     /// Largest |q̈| on the segment (it is linear in s, so at an end).
@@ -223,8 +251,10 @@ impl<'a> EdgeJudge<'a> {
     pub fn judge(&self, a: &Node, b: &Node) -> Result<f64, EdgeRejection> {
         let seg = self.segments(a, b);
         let l = &self.robot.limits;
+        let mut speed = [0.0; N_JOINTS];
         for i in 0..N_JOINTS {
-            if seg[i].max_speed() > l.qd_max_rad_s[i] {
+            speed[i] = seg[i].max_speed();
+            if speed[i] > l.qd_max_rad_s[i] {
                 return Err(EdgeRejection::VelocityLimit);
             }
         }
@@ -232,24 +262,38 @@ impl<'a> EdgeJudge<'a> {
             if seg[i].max_acceleration() > l.qdd_max_rad_s2[i] {
                 return Err(EdgeRejection::AccelerationLimit);
             }
-            let (lo, hi) = seg[i].position_range();
-            if lo < l.q_min_rad[i] || hi > l.q_max_rad[i] {
-                return Err(EdgeRejection::PositionLimit);
+            // Most segments stay well inside the range: the speed bound settles those, and
+            // only the rest need the exact extrema (the same decision either way). NaN
+            // bounds fall through to the exact test.
+            let (lo, hi) = seg[i].position_bounds(speed[i]);
+            if !(lo >= l.q_min_rad[i] && hi <= l.q_max_rad[i]) {
+                let (lo, hi) = seg[i].position_range();
+                if lo < l.q_min_rad[i] || hi > l.q_max_rad[i] {
+                    return Err(EdgeRejection::PositionLimit);
+                }
             }
         }
+        // The flange pose at each check point by the closed-form FK, from one sin/cos per
+        // joint. The midpoint's serve the energy's Newton–Euler pass below as well, so they
+        // are libm's (the energy keeps its bits); the others only decide, so the cheaper
+        // ones do.
+        let mut mid = [(0.0, 1.0); N_JOINTS];
         for (k, &s) in CHECK_POINTS.iter().enumerate() {
-            let (q, _, _) = Self::state(&seg, s);
-            let pose = self.robot.fk(&q);
+            let q = JointVector::from_fn(|i, _| seg[i].position(s));
+            let sc = if k == MID_CHECK { self.robot.dh_sin_cos(&q) } else { self.robot.dh_sin_cos_fast(&q) };
+            let (p, r) = self.robot.fk_from_sin_cos(&sc);
             let want = &self.checks[k].pose;
-            let dp = (pose.translation.vector - want.translation.vector).norm();
-            if dp > self.tol_position_m
-                || rotation_angle(pose.rotation.matrix(), want.rotation.matrix()) > self.tol_rotation_rad
+            if (p - want.translation.vector).norm() > self.tol_position_m
+                || rotation_angle(&r, want.rotation.matrix()) > self.tol_rotation_rad
             {
                 return Err(EdgeRejection::LeavesPath);
             }
+            if k == MID_CHECK {
+                mid = sc;
+            }
         }
-        let (q, qd, qdd) = Self::state(&seg, 0.5);
-        let tau = self.dynamics.inverse_dynamics(&q, &qd, &qdd).total_nm;
+        let (_, qd, qdd) = Self::state(&seg, 0.5);
+        let tau = self.dynamics.inverse_dynamics_from_sin_cos(&mid, &qd, &qdd).total_nm;
         Ok(self.dt / 6.0 * (a.power_w + 4.0 * joint_power_w(&tau, &qd) + b.power_w))
     }
 }
@@ -394,12 +438,77 @@ mod tests {
             vmax = vmax.max(v.abs());
         }
         assert!((vmax - h.max_speed()).abs() < 1e-6);
+        // The speed bounds contain the exact range.
+        let (blo, bhi) = h.position_bounds(h.max_speed());
+        assert!(blo <= lo && bhi >= hi, "[{blo}, {bhi}] does not contain [{lo}, {hi}]");
         // Velocity and acceleration are the derivatives of position (per unit time).
         let (s, ds) = (0.37, 1e-6);
         let (pa, va, aa) = h.at(s);
         let (pb, vb, _) = h.at(s + ds);
         assert!(((pb - pa) / (ds * 0.7) - va).abs() < 1e-5);
         assert!(((vb - va) / (ds * 0.7) - aa).abs() < 1e-4);
+    }
+
+    /// The judge as it was before the closed-form FK and the shared midpoint sin/cos:
+    /// `Robot::fk` and a full RNEA.
+    fn judge_by_generic_fk(j: &EdgeJudge<'_>, a: &Node, b: &Node) -> Result<f64, EdgeRejection> {
+        let seg = j.segments(a, b);
+        let l = &j.robot.limits;
+        if (0..N_JOINTS).any(|i| seg[i].max_speed() > l.qd_max_rad_s[i]) {
+            return Err(EdgeRejection::VelocityLimit);
+        }
+        for i in 0..N_JOINTS {
+            if seg[i].max_acceleration() > l.qdd_max_rad_s2[i] {
+                return Err(EdgeRejection::AccelerationLimit);
+            }
+            let (lo, hi) = seg[i].position_range();
+            if lo < l.q_min_rad[i] || hi > l.q_max_rad[i] {
+                return Err(EdgeRejection::PositionLimit);
+            }
+        }
+        for (k, &s) in CHECK_POINTS.iter().enumerate() {
+            let pose = j.robot.fk(&EdgeJudge::state(&seg, s).0);
+            let want = &j.checks[k].pose;
+            if (pose.translation.vector - want.translation.vector).norm() > j.tol_position_m
+                || rotation_angle(pose.rotation.matrix(), want.rotation.matrix()) > j.tol_rotation_rad
+            {
+                return Err(EdgeRejection::LeavesPath);
+            }
+        }
+        let (q, qd, qdd) = EdgeJudge::state(&seg, 0.5);
+        let tau = j.dynamics.inverse_dynamics(&q, &qd, &qdd).total_nm;
+        Ok(j.dt / 6.0 * (a.power_w + 4.0 * joint_power_w(&tau, &qd) + b.power_w))
+    }
+
+    /// Examples 1 and 3 (example 2's wrist is continuously singular: its graphs are the
+    /// coupled planner's), at the N_dis example 1's search tries.
+    #[test]
+    fn every_edge_of_examples_1_and_3_is_judged_as_by_the_generic_fk() {
+        use crate::config::robot::load_robot;
+        use crate::config::scenario::load_scenario;
+        let mut judged = [0usize; 2];
+        for (example, n_dis) in [1, 3].into_iter().flat_map(|e| [20, 25, 32, 40, 50].map(|n| (e, n))) {
+            let path = format!("{}/config/scenarios/example{example}.toml", env!("CARGO_MANIFEST_DIR"));
+            let s = load_scenario(std::path::Path::new(&path)).unwrap();
+            let robot = load_robot(&s.robot_file).unwrap();
+            let dynamics = Dynamics::new(&robot);
+            let space = SolutionSpace::build(&robot, &dynamics, &s.motion, s.t_p_s, n_dis).unwrap();
+            for w in space.layers.windows(2) {
+                let dt = w[1].t_s - w[0].t_s;
+                let j = EdgeJudge::new(&robot, &dynamics, &s.motion, &s.tolerances, &s.planner, w[0].t_s, dt);
+                for a in &w[0].nodes {
+                    for b in &w[1].nodes {
+                        let got = j.judge(a, b);
+                        // The same decision, reason and energy bits.
+                        let want = judge_by_generic_fk(&j, a, b);
+                        assert_eq!(got, want, "example {example}, N_dis {n_dis}, t {}", w[0].t_s);
+                        judged[usize::from(got.is_ok())] += 1;
+                    }
+                }
+            }
+        }
+        // Both outcomes occur, many times.
+        assert!(judged[0] > 1000 && judged[1] > 1000, "{judged:?}");
     }
 
     #[test]

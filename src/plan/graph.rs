@@ -121,11 +121,20 @@ impl LayeredGraph {
     /// end (any node of the last layer, cost 0), by one forward DP sweep over the DAG.
     /// Ties go to the lowest node index, so the result is deterministic.
     pub fn shortest_path(&self) -> Result<GraphPath, Disconnected> {
+        self.shortest_path_starting(None)
+    }
+
+    /// [`LayeredGraph::shortest_path`] from layer-0 node `start` only, if given: the other
+    /// first-layer nodes start at +∞ instead of 0, which is what cutting their outgoing
+    /// edges to +∞ did (no candidate through them is ever finite).
+    fn shortest_path_starting(&self, start: Option<usize>) -> Result<GraphPath, Disconnected> {
         let n = self.n_layers();
         if n == 0 || self.layer_sizes[0] == 0 {
             return Err(Disconnected { layer: 0 });
         }
-        let mut dist: Vec<f64> = vec![0.0; self.layer_sizes[0]];
+        let mut dist: Vec<f64> = (0..self.layer_sizes[0])
+            .map(|a| if start.is_none_or(|s| s == a) { 0.0 } else { f64::INFINITY })
+            .collect();
         let mut parents: Vec<Vec<usize>> = Vec::with_capacity(n);
         parents.push(vec![usize::MAX; self.layer_sizes[0]]);
         for j in 0..n - 1 {
@@ -302,11 +311,23 @@ impl LayeredGraph {
         skip: impl Fn(usize, usize, usize) -> bool,
     ) -> Option<GraphPath> {
         let n = self.n_layers();
-        let mut dist = vec![0.0; self.layer_sizes[0]];
-        let mut parents: Vec<Vec<usize>> = vec![vec![usize::MAX; self.layer_sizes[0]]];
+        // One flat parent table and two distance rows for the whole DP: k-best runs it once
+        // per layer of the optimum, and per-layer vectors were most of its cost.
+        let widest = self.layer_sizes.iter().copied().max().unwrap_or(0);
+        let mut start = Vec::with_capacity(n + 1);
+        start.push(0);
+        for &size in &self.layer_sizes {
+            start.push(start[start.len() - 1] + size);
+        }
+        let mut parents = vec![usize::MAX; start[n]];
+        let mut dist = vec![0.0; widest];
+        let mut nd = vec![f64::INFINITY; widest];
+        dist.truncate(self.layer_sizes[0]);
         for (j, layer) in edges.iter().enumerate() {
-            let mut nd = vec![f64::INFINITY; self.layer_sizes[j + 1]];
-            let mut par = vec![usize::MAX; self.layer_sizes[j + 1]];
+            let size = self.layer_sizes[j + 1];
+            nd.clear();
+            nd.resize(size, f64::INFINITY);
+            let par = &mut parents[start[j + 1]..start[j + 2]];
             for &(a, b, c) in layer {
                 let cand = dist[a] + c;
                 if cand < nd[b] && !skip(j, a, b) {
@@ -314,8 +335,7 @@ impl LayeredGraph {
                     par[b] = a;
                 }
             }
-            dist = nd;
-            parents.push(par);
+            std::mem::swap(&mut dist, &mut nd);
         }
         let (best, cost) = dist
             .iter()
@@ -327,22 +347,20 @@ impl LayeredGraph {
         let mut nodes = vec![0; n];
         nodes[n - 1] = best;
         for j in (1..n).rev() {
-            nodes[j - 1] = parents[j][nodes[j]];
+            nodes[j - 1] = parents[start[j] + nodes[j]];
         }
         Some(GraphPath { nodes, cost })
     }
 
     /// The cheapest path starting at node `start` of layer 0.
     pub fn shortest_path_from(&self, start: usize) -> Result<GraphPath, Disconnected> {
-        let mut g = self.clone();
-        // Only `start` may begin a path: cut every other first-layer node's outgoing edges.
-        if self.n_layers() > 1 {
-            let next = self.layer_sizes[1];
-            for a in (0..self.layer_sizes[0]).filter(|&a| a != start) {
-                g.layer_costs_mut(0)[a * next..(a + 1) * next].fill(f64::INFINITY);
-            }
-        }
-        let p = g.shortest_path()?;
+        // Only `start` may begin a path (the branch table asks once per start node, so the
+        // graph is not copied to cut the others' edges). A single layer has no edges to cut.
+        let p = if self.n_layers() > 1 {
+            self.shortest_path_starting(Some(start))?
+        } else {
+            self.shortest_path()?
+        };
         if p.nodes[0] != start {
             return Err(Disconnected { layer: 1 });
         }
@@ -435,6 +453,23 @@ mod tests {
                         prop_assert!(paths.contains(&p.nodes));
                     }
                 }
+            }
+        }
+
+        /// From each start node (and one past the last): the same result as the DP on a
+        /// copy whose other first-layer edges are cut, as it used to be computed.
+        #[test]
+        fn shortest_path_from_is_the_dp_with_the_other_starts_cut(g in arb_graph()) {
+            for start in 0..=g.layer_sizes[0] {
+                let mut cut = g.clone();
+                let next = g.layer_sizes[1];
+                for a in (0..g.layer_sizes[0]).filter(|&a| a != start) {
+                    cut.layer_costs_mut(0)[a * next..(a + 1) * next].fill(f64::INFINITY);
+                }
+                let want = cut.shortest_path().and_then(|p| {
+                    if p.nodes[0] == start { Ok(p) } else { Err(Disconnected { layer: 1 }) }
+                });
+                prop_assert_eq!(g.shortest_path_from(start), want);
             }
         }
     }

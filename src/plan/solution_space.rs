@@ -16,7 +16,9 @@
 use nalgebra::Vector6;
 
 use crate::model::dynamics::{Dynamics, joint_power_w};
+use crate::model::kinematics::Frames;
 use crate::model::kinematics::ik::wrap_pi;
+use crate::model::kinematics::jacobian::{jacobian_dot_from_frames, jacobian_from_frames};
 use crate::model::kinematics::{Branch, IkError, IkSolutions, WristCombination};
 use crate::model::robot::{JointVector, N_JOINTS, Robot};
 use crate::model::target::{FlangeSample, TargetMotion};
@@ -188,8 +190,13 @@ fn build_layer(
         Layer { t_s, flange, nodes: Vec::with_capacity(candidates.len()), dropped: Dropped::default() };
     for c in candidates.iter() {
         rates.clear();
-        if c.family.is_none() && !robot.singularity(&c.q).any() {
-            rates.push(jacobian_rates(robot, &c.q, &flange));
+        // One sin/cos per joint and one set of DH frames per regular candidate serve the
+        // singularity test, J, J̇ and its node's Newton–Euler pass.
+        let sc = c.family.is_none().then(|| robot.dh_sin_cos(&c.q));
+        let regular =
+            sc.map(|sc| robot.fk_frames_from_sin_cos(&sc)).filter(|f| !robot.singularity_in(&c.q, f).any());
+        if let Some(frames) = regular {
+            rates.push(jacobian_rates(&c.q, &frames, &flange));
         } else {
             continuation_rates(robot, motion, &r_c, t_s, t_p_s, c, near, rates)?;
         }
@@ -206,7 +213,12 @@ fn build_layer(
                 layer.dropped.acceleration_limit += 1;
                 continue;
             }
-            let tau = dynamics.inverse_dynamics(&q, &qd, &qdd).total_nm;
+            let tau = match (source, sc) {
+                // Jacobian rates are at the candidate's own q.
+                (RateSource::Jacobian, Some(sc)) => dynamics.inverse_dynamics_from_sin_cos(&sc, &qd, &qdd),
+                _ => dynamics.inverse_dynamics(&q, &qd, &qdd),
+            }
+            .total_nm;
             layer.nodes.push(Node {
                 q,
                 qd,
@@ -327,8 +339,8 @@ impl SolutionSpace {
 
 type Rates = (JointVector, JointVector, JointVector, RateSource);
 
-/// Exact rates from the Jacobian (regular configurations only).
-fn jacobian_rates(robot: &Robot, q: &JointVector, flange: &FlangeSample) -> Rates {
+/// Exact rates from the Jacobian at `q` (regular configurations only), from its DH frames.
+fn jacobian_rates(q: &JointVector, frames: &Frames, flange: &FlangeSample) -> Rates {
     let twist = Vector6::new(
         flange.velocity_m_s.x,
         flange.velocity_m_s.y,
@@ -337,10 +349,10 @@ fn jacobian_rates(robot: &Robot, q: &JointVector, flange: &FlangeSample) -> Rate
         flange.omega_rad_s.y,
         flange.omega_rad_s.z,
     );
-    let j = robot.jacobian(q);
+    let j = jacobian_from_frames(frames);
     let lu = j.lu();
     let qd = lu.solve(&twist).unwrap_or_else(JointVector::zeros);
-    let (_, jd) = robot.jacobian_and_dot(q, &qd);
+    let jd = jacobian_dot_from_frames(frames, &j, &qd);
     let acc = Vector6::new(
         flange.acceleration_m_s2.x,
         flange.acceleration_m_s2.y,
