@@ -264,3 +264,30 @@ proptest! {
         }
     }
 }
+
+/// The edge checks' sin/cos (`dh_sin_cos_fast`, the `libm` crate) within an ulp of the
+/// platform's (`dh_sin_cos`) over random joint states and around every quadrant boundary,
+/// so the check points they decide on are the FK's to rounding.
+#[test]
+fn fast_dh_sin_cos_is_within_an_ulp_of_the_platforms() {
+    use rand::{Rng, SeedableRng};
+    let robot = kr60();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(15);
+    let mut worst: f64 = 0.0;
+    let mut check = |q: JointVector| {
+        for ((s, c), (ws, wc)) in robot.dh_sin_cos_fast(&q).into_iter().zip(robot.dh_sin_cos(&q)) {
+            worst = worst.max((s - ws).abs()).max((c - wc).abs());
+        }
+    };
+    for _ in 0..200_000 {
+        check(JointVector::from_fn(|_, _| rng.random_range(-25.0..25.0)));
+    }
+    for k in -16..=16 {
+        let b = f64::from(k) * std::f64::consts::FRAC_PI_2;
+        for d in [0.0, 1e-300, 1e-17, 1e-12, 1e-6, 0.1, 0.78, std::f64::consts::FRAC_PI_4, 0.79] {
+            check(JointVector::repeat(b + d));
+            check(JointVector::repeat(b - d));
+        }
+    }
+    assert!(worst <= 2.3e-16, "{worst:e}");
+}

@@ -86,11 +86,13 @@ impl Robot {
         std::array::from_fn(|i| self.theta(i, q[i]).sin_cos())
     }
 
-    /// [`Robot::dh_sin_cos`] by [`super::sincos::sin_cos`]: within an ulp or two of it, not
-    /// bit-equal, and cheaper. For values that only decide (the edge checks' tolerances).
+    /// [`Robot::dh_sin_cos`] by the `libm` crate's `sincos` (musl's algorithm, one range
+    /// reduction for both): within an ulp of the platform's, not bit-equal, and cheaper
+    /// than glibc's (which saves and restores the rounding mode on every call). For values
+    /// that only decide (the edge checks' tolerances), never for values written out.
     #[inline]
     pub fn dh_sin_cos_fast(&self, q: &JointVector) -> [(f64, f64); N_JOINTS] {
-        std::array::from_fn(|i| super::sincos::sin_cos(self.theta(i, q[i])))
+        std::array::from_fn(|i| libm::sincos(self.theta(i, q[i])))
     }
 
     /// The flange position and rotation in the ground frame (Eq. 5) from the sines and

@@ -4,7 +4,6 @@
 pub mod fk;
 pub mod ik;
 pub mod jacobian;
-pub mod sincos;
 pub mod singularity;
 
 pub use fk::{Frames, dh_transform};
