@@ -149,6 +149,9 @@ pub fn run(args: &PlanArgs, out: &mut dyn Write) -> anyhow::Result<()> {
     if !args.quiet || args.json {
         summary::print(out, args, &scenario, &outcome, &file, &written, args.json)?;
     }
+    // The process ends right after this: the plan's allocations go back with its memory,
+    // without a free each (≈ 0.6 ms of a 25 ms run, BENCHMARKS.md).
+    std::mem::forget((outcome, file));
     Ok(())
 }
 
