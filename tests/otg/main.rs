@@ -20,20 +20,3 @@ mod velocity_durations;
 fn cases(default: usize) -> usize {
     std::env::var("OTG_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(default)
 }
-
-/// `check(k, case)` for every case on the machine's cores (case k on thread k mod threads),
-/// with the per-thread results in a Vec. The cases are drawn first, in order, so the RNG's
-/// sequence (and every case) is the same as a sequential loop's; an assertion failing on a
-/// thread fails the test with its own message.
-fn on_all_cores<C: Sync, R: Send>(cases: &[C], check: impl Fn(usize, &C) -> R + Sync) -> Vec<Vec<R>> {
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, 8);
-    std::thread::scope(|s| {
-        let check = &check;
-        let handles: Vec<_> = (0..threads)
-            .map(|t| {
-                s.spawn(move || (t..cases.len()).step_by(threads).map(|k| check(k, &cases[k])).collect())
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))).collect()
-    })
-}

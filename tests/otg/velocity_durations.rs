@@ -10,6 +10,7 @@ use crate::common::{Rng, check, random_input};
 use orbitrig::motion::otg::position::DofLimits;
 use orbitrig::motion::otg::velocity::{duration_set, solve, time_optimal};
 use orbitrig::motion::otg::{InputParameter, Interface, State, calculate};
+use orbitrig::plan::par::{default_threads, map_dynamic};
 
 /// The case: Ruckig 0.19.4 (PyPI) synchronises both DOFs to 0.8 s, the second DOF's
 /// minimal duration; DOF 0 reaches 0.8 s by holding a free acceleration (0.8558 s before).
@@ -86,9 +87,10 @@ fn duration_set_matches_an_exhaustive_scan() {
     let mut rng = Rng(41);
     let inputs: Vec<_> =
         (0..n).map(|k| random_input::<1>(&mut rng, k % 4 == 3, Interface::Velocity)).collect();
-    // Per case: (durations checked, whether the DOF has a blocked interval).
-    let results = crate::on_all_cores(&inputs, |k, inp| {
-        let (start, target, lim) = dof(inp, 0);
+    // Per case, on every core (the cases drawn above in order, so they are the same as a
+    // sequential loop's): (durations checked, whether the DOF has a blocked interval).
+    let results = map_dynamic(n, default_threads(), |k| {
+        let (start, target, lim) = dof(&inputs[k], 0);
         let t_min = time_optimal(start, target, &lim).expect("profile").duration_s();
         let set = duration_set(start, target, &lim, t_min);
         let t_hi = 3.0 * t_min + 4.0 * lim.a_max / lim.j_max;
@@ -116,9 +118,8 @@ fn duration_set_matches_an_exhaustive_scan() {
         }
         (checked, gap)
     });
-    let all = results.iter().flatten();
-    let checked: usize = all.clone().map(|r| r.0).sum();
-    let gaps = all.filter(|r| r.1).count();
+    let checked: usize = results.iter().map(|r| r.0).sum();
+    let gaps = results.iter().filter(|r| r.1).count();
     eprintln!("{checked} durations checked, {gaps} of {n} DOFs with a blocked interval");
     // The comparison says something about the blocked interval only if cases with one occur.
     assert!(gaps * 100 >= n, "{gaps} of {n} DOFs with a blocked interval");
