@@ -1,9 +1,9 @@
 //! The two big sections of the plan file, `trajectory` and `wrench` (about 44 000 of its
 //! 50 000 numbers), rendered straight from their arrays: no `serde_json::Value` per
-//! number, and each form written once where it is used — the readable form straight into
-//! the file's text, the canonical form into one buffer per section for the hashes — with
-//! no pieces joined or copied. On this VM a fresh page costs ~6 µs to fault in, so the
-//! copies cost more than the formatting.
+//! number, and each number formatted once for both forms — the readable form straight
+//! into the file's text, the canonical form in pieces for the hashes — with no pieces
+//! joined or copied. On this VM a fresh page costs ~3.4 µs to fault in, so the copies
+//! cost more than the formatting.
 //!
 //! The bytes are exactly those the general path ([`super::render`]) writes for the same
 //! values: the same serde_json number formatting, keys sorted, a list of scalars on one
@@ -46,79 +46,90 @@ impl Column<'_> {
         }
     }
 
-    /// How many numbers it holds.
-    fn numbers(&self) -> usize {
-        match self {
-            Column::Scalars(v) => v.len(),
-            Column::Rows6(v) => 6 * v.len(),
-            Column::Rows3(v) => 3 * v.len(),
-        }
-    }
-
-    /// Canonical form: `[a,b]` or `[[a,b],[c,d]]`.
-    fn canonical_into(&self, out: &mut Vec<u8>) {
-        let mut keep = |_: &mut Vec<u8>| {};
-        match self {
-            Column::Scalars(v) => row(v, b",", out),
-            Column::Rows6(v) => rows(v, b"[", b",", b"]", b",", out, &mut keep),
-            Column::Rows3(v) => rows(v, b"[", b",", b"]", b",", out, &mut keep),
-        }
-    }
-
-    /// Readable form as a child of a top-level section (indent 2): scalars on one line,
-    /// rows one a line at indent 3.
-    fn pretty_into(&self, out: &mut Vec<u8>, spill: &mut impl FnMut(&mut Vec<u8>)) {
+    /// Both forms of the column as a child of a top-level section (readable at indent 2:
+    /// scalars on one line, rows one a line at indent 3).
+    fn both_into(&self, w: &mut Dual<'_, impl FnMut(&mut Vec<u8>), impl FnMut(usize, Vec<u8>)>) {
         const OPEN: &[u8] = b"[\n      ";
         const CLOSE: &[u8] = b"\n    ]";
         const NEXT: &[u8] = b",\n      ";
         match self {
-            Column::Scalars(v) => row(v, b", ", out),
-            Column::Rows6(v) => rows(v, OPEN, b", ", CLOSE, NEXT, out, spill),
-            Column::Rows3(v) => rows(v, OPEN, b", ", CLOSE, NEXT, out, spill),
+            Column::Scalars(v) => w.row(v),
+            Column::Rows6(v) => w.rows(v, OPEN, CLOSE, NEXT),
+            Column::Rows3(v) => w.rows(v, OPEN, CLOSE, NEXT),
         }
-        spill(out);
     }
 }
 
-/// A finite number exactly as serde_json prints it (its shortest round-trip form).
-#[inline]
-fn number(x: f64, out: &mut Vec<u8>) {
-    // Writing a number into a Vec cannot fail.
-    let _ = serde_json::to_writer(&mut *out, &x);
+/// Bytes of canonical text per piece handed to the hasher.
+const PIECE_BYTES: usize = 64 * 1024;
+
+/// The two forms written side by side: the readable text into `pretty` (drained by
+/// `spill` after every row), the canonical text of section `section` into `canon`,
+/// handed to `emit(section, piece)` in pieces of about [`PIECE_BYTES`].
+struct Dual<'a, S, E> {
+    pretty: &'a mut Vec<u8>,
+    spill: S,
+    canon: Vec<u8>,
+    section: usize,
+    emit: E,
 }
 
-/// `[a<sep>b<sep>…]`.
-fn row(v: &[f64], sep: &[u8], out: &mut Vec<u8>) {
-    out.push(b'[');
-    for (i, &x) in v.iter().enumerate() {
-        if i > 0 {
-            out.extend_from_slice(sep);
-        }
-        number(x, out);
+impl<S: FnMut(&mut Vec<u8>), E: FnMut(usize, Vec<u8>)> Dual<'_, S, E> {
+    /// The same bytes in both forms.
+    fn both(&mut self, bytes: &[u8]) {
+        self.pretty.extend_from_slice(bytes);
+        self.canon.extend_from_slice(bytes);
     }
-    out.push(b']');
-}
 
-/// A non-empty list of rows: `open`, the rows separated by `next`, `close`; `spill(out)`
-/// after each row (see [`BigSections::pretty_entries_into`]).
-fn rows<const N: usize>(
-    v: &[[f64; N]],
-    open: &[u8],
-    sep: &[u8],
-    close: &[u8],
-    next: &[u8],
-    out: &mut Vec<u8>,
-    spill: &mut impl FnMut(&mut Vec<u8>),
-) {
-    out.extend_from_slice(open);
-    for (i, r) in v.iter().enumerate() {
-        if i > 0 {
-            out.extend_from_slice(next);
-        }
-        row(r, sep, out);
-        spill(out);
+    /// A finite number exactly as serde_json prints it (its shortest round-trip form),
+    /// formatted once.
+    #[inline]
+    fn number(&mut self, x: f64) {
+        let start = self.canon.len();
+        // Writing a number into a Vec cannot fail.
+        let _ = serde_json::to_writer(&mut self.canon, &x);
+        self.pretty.extend_from_slice(&self.canon[start..]);
     }
-    out.extend_from_slice(close);
+
+    /// `[a, b, …]` readable, `[a,b,…]` canonical.
+    fn row(&mut self, v: &[f64]) {
+        self.both(b"[");
+        for (i, &x) in v.iter().enumerate() {
+            if i > 0 {
+                self.pretty.extend_from_slice(b", ");
+                self.canon.push(b',');
+            }
+            self.number(x);
+        }
+        self.both(b"]");
+    }
+
+    /// A non-empty list of rows: readable `open`, the rows separated by `next`, `close`
+    /// (canonical: `[`, `,`, `]`); the readable text is drained and a full canonical
+    /// piece handed on after each row.
+    fn rows<const N: usize>(&mut self, v: &[[f64; N]], open: &[u8], close: &[u8], next: &[u8]) {
+        self.pretty.extend_from_slice(open);
+        self.canon.push(b'[');
+        for (i, r) in v.iter().enumerate() {
+            if i > 0 {
+                self.pretty.extend_from_slice(next);
+                self.canon.push(b',');
+            }
+            self.row(r);
+            (self.spill)(self.pretty);
+            if self.canon.len() >= PIECE_BYTES {
+                self.hand_on();
+            }
+        }
+        self.pretty.extend_from_slice(close);
+        self.canon.push(b']');
+    }
+
+    /// Hands the canonical text so far on as a piece of the current section.
+    fn hand_on(&mut self) {
+        let piece = std::mem::replace(&mut self.canon, Vec::with_capacity(PIECE_BYTES + 1024));
+        (self.emit)(self.section, piece);
+    }
 }
 
 /// A section: its key and its children, sorted by key as the canonical form has them.
@@ -157,45 +168,44 @@ impl<'a> BigSections<'a> {
         [self.sections[0].0, self.sections[1].0]
     }
 
-    /// Each section's canonical JSON (`{"key":[…],…}`), in order.
-    pub(super) fn canonical(&self) -> [Vec<u8>; 2] {
-        self.sections.each_ref().map(|(_, children)| {
-            let size = children.iter().map(|(_, c)| 26 * c.numbers() + 32).sum();
-            let mut out = Vec::with_capacity(size);
-            out.push(b'{');
-            for (i, (k, c)) in children.iter().enumerate() {
-                if i > 0 {
-                    out.push(b',');
-                }
-                key_into(k, &mut out);
-                out.push(b':');
-                c.canonical_into(&mut out);
-            }
-            out.push(b'}');
-            out
-        })
-    }
-
-    /// Both sections as entries of the file's readable layout, `  "trajectory": {…},\n
-    /// "wrench": {…}` (no separator before or after), appended to `out`; `spill(out)` is
-    /// called after every row, so a caller writing a file can drain `out` into it as it
-    /// fills instead of holding the whole text (`|_| {}` keeps everything in `out`).
-    pub(super) fn pretty_entries_into(&self, out: &mut Vec<u8>, mut spill: impl FnMut(&mut Vec<u8>)) {
+    /// Both sections: as entries of the file's readable layout, `  "trajectory": {…},\n
+    /// "wrench": {…}` (no separator before or after), appended to `pretty`, with
+    /// `spill(pretty)` after every row, so a caller writing a file can drain it as it fills
+    /// instead of holding the whole text (`|_| {}` keeps everything); and each section's
+    /// canonical JSON (`{"key":[…],…}`), handed to `emit(section, piece)` in consecutive
+    /// pieces, section 0's before section 1's. Each number is formatted once for both.
+    pub(super) fn render_into(
+        &self,
+        pretty: &mut Vec<u8>,
+        spill: impl FnMut(&mut Vec<u8>),
+        emit: impl FnMut(usize, Vec<u8>),
+    ) {
+        let mut w = Dual { pretty, spill, canon: Vec::with_capacity(PIECE_BYTES + 1024), section: 0, emit };
         for (s, (key, children)) in self.sections.iter().enumerate() {
             if s > 0 {
-                out.extend_from_slice(b",\n");
+                w.pretty.extend_from_slice(b",\n");
             }
-            out.extend_from_slice(b"  ");
-            key_into(key, out);
-            out.extend_from_slice(b": {\n");
+            w.section = s;
+            w.pretty.extend_from_slice(b"  ");
+            key_into(key, w.pretty);
+            w.pretty.extend_from_slice(b": {\n");
+            w.canon.push(b'{');
             for (i, (k, c)) in children.iter().enumerate() {
-                out.extend_from_slice(b"    ");
-                key_into(k, out);
-                out.extend_from_slice(b": ");
-                c.pretty_into(out, &mut spill);
-                out.extend_from_slice(if i + 1 < children.len() { b",\n" } else { b"\n" });
+                if i > 0 {
+                    w.canon.push(b',');
+                }
+                w.pretty.extend_from_slice(b"    ");
+                key_into(k, w.pretty);
+                w.pretty.extend_from_slice(b": ");
+                key_into(k, &mut w.canon);
+                w.canon.push(b':');
+                c.both_into(&mut w);
+                (w.spill)(w.pretty);
+                w.pretty.extend_from_slice(if i + 1 < children.len() { b",\n" } else { b"\n" });
             }
-            out.extend_from_slice(b"  }");
+            w.pretty.extend_from_slice(b"  }");
+            w.canon.push(b'}');
+            w.hand_on();
         }
     }
 }
@@ -243,17 +253,20 @@ mod tests {
 
     #[test]
     fn the_big_sections_render_as_the_general_path_does() {
-        for n in [9, 10, 57] {
+        for n in [9, 10, 57, 3000] {
             let (t, w) = records(n);
             let big = BigSections::of(&t, &w).expect("common shape");
             let v = serde_json::json!({ "trajectory": t, "wrench": w });
-            let c = big.canonical();
-            assert_eq!(c[0], canonical(&v["trajectory"]), "{n}");
-            assert_eq!(c[1], canonical(&v["wrench"]), "{n}");
             let mut text = b"{\n".to_vec();
-            big.pretty_entries_into(&mut text, |_| {});
+            let mut pieces: [Vec<Vec<u8>>; 2] = Default::default();
+            big.render_into(&mut text, |_| {}, |s, p| pieces[s].push(p));
             text.extend_from_slice(b"\n}\n");
             assert_eq!(String::from_utf8(text).unwrap(), String::from_utf8(render_bytes(&v)).unwrap(), "{n}");
+            // Long sections come in several pieces, none of them empty.
+            assert_eq!(pieces[0].len() > 1, n == 3000, "{n}");
+            assert!(pieces.iter().flatten().all(|p| !p.is_empty()));
+            assert_eq!(pieces[0].concat(), canonical(&v["trajectory"]), "{n}");
+            assert_eq!(pieces[1].concat(), canonical(&v["wrench"]), "{n}");
         }
     }
 

@@ -24,9 +24,11 @@ pub struct NotFinite {
 pub(super) const UNHASHED: [&str; 2] = ["checksum", "section_sha256"];
 
 /// sha256 of the canonical JSON of an object whose top-level values are already in
-/// canonical form (`parts`, sorted by key): the same bytes as [`render::canonical_into`] of the
-/// object, hashed without joining them.
-pub(super) fn object_sha256<'a>(parts: impl IntoIterator<Item = (&'a str, &'a [u8])>) -> String {
+/// canonical form (`parts`, sorted by key, each value's text in consecutive pieces): the
+/// same bytes as [`render::canonical_into`] of the object, hashed without joining them.
+pub(super) fn object_sha256<'a, P: IntoIterator<Item = &'a [u8]>>(
+    parts: impl IntoIterator<Item = (&'a str, P)>,
+) -> String {
     let mut h = Sha256::new();
     h.update(b"{");
     let mut key = Vec::with_capacity(32);
@@ -38,7 +40,9 @@ pub(super) fn object_sha256<'a>(parts: impl IntoIterator<Item = (&'a str, &'a [u
         let _ = serde_json::to_writer(&mut key, k);
         key.push(b':');
         h.update(&key);
-        h.update(bytes);
+        for piece in bytes {
+            h.update(piece);
+        }
     }
     h.update(b"}");
     hex(&h.finalize())
@@ -54,7 +58,7 @@ pub fn checksum_of(value: &Value) -> String {
     match value {
         Value::Object(m) => {
             let parts = canonical_sections(m);
-            format!("sha256:{}", object_sha256(parts.iter().map(|(k, b)| (*k, b.as_slice()))))
+            format!("sha256:{}", object_sha256(parts.iter().map(|(k, b)| (*k, [b.as_slice()]))))
         }
         other => format!("sha256:{}", sha256_hex(&canonical(other))),
     }
@@ -262,7 +266,7 @@ fn check_checksum(file: &Path, m: &Map<String, Value>) -> Result<(), ConfigError
         None => return Err(ConfigError::new(file, "checksum", "missing", "")),
     };
     let parts = canonical_sections(m);
-    let actual = format!("sha256:{}", object_sha256(parts.iter().map(|(k, b)| (*k, b.as_slice()))));
+    let actual = format!("sha256:{}", object_sha256(parts.iter().map(|(k, b)| (*k, [b.as_slice()]))));
     if actual == recorded {
         return Ok(());
     }

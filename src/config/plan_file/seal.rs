@@ -1,10 +1,10 @@
 //! Sealing a plan file: the section hashes, the checksum over every key but itself, and the
 //! file's readable text, from one rendering of each section.
 //!
-//! The common case (N_traj > 8, every number finite) renders the two big sections,
-//! `trajectory` and `wrench`, straight from their arrays ([`BigSections`]): on a second
-//! thread their canonical form and its hashes, on this one the small sections through a
-//! `serde_json::Value` tree and then the big ones' readable form straight into the text.
+//! The common case (N_traj > 8, every number finite) renders the small sections through a
+//! `serde_json::Value` tree, then the two big sections, `trajectory` and `wrench`,
+//! straight from their arrays ([`BigSections`]): their readable form into the text, their
+//! canonical form in pieces to a second thread, which hashes each piece as it comes.
 //! Anything else takes the general path (the whole file as one tree, [`super::render`]).
 //! Both give the same bytes.
 
@@ -12,7 +12,9 @@ use std::io::Write;
 
 use serde_json::Value;
 
-use super::build::sha256_hex;
+use sha2::{Digest, Sha256};
+
+use super::build::{hex, sha256_hex};
 use super::direct::BigSections;
 use super::json::{NotFinite, UNHASHED, find_null, object_sha256, to_value};
 use super::render::{self, Rendered};
@@ -79,9 +81,10 @@ fn seal_general(mut file: PlanFile) -> Result<(PlanFile, Vec<u8>), NotFinite> {
     let threads = crate::plan::par::default_threads();
     let hashes = crate::plan::par::map_dynamic(parts.len(), threads, |i| sha256_hex(&parts[i].1.canonical));
     file.section_sha256 = parts.iter().zip(hashes).map(|((k, _), h)| ((*k).to_string(), h)).collect();
-    let canon: Vec<(&str, &[u8])> = parts.iter().map(|(k, r)| (*k, r.canonical.as_slice())).collect();
+    let canon: Vec<(&str, Vec<&[u8]>)> =
+        parts.iter().map(|(k, r)| (*k, vec![r.canonical.as_slice()])).collect();
     let pretty: Vec<(&str, &[u8])> = parts.iter().map(|(k, r)| (*k, r.pretty.as_slice())).collect();
-    let (hashes, checksum) = seal_records(&mut file, &canon);
+    let (hashes, checksum) = seal_records(&mut file, canon);
     let mut pretty = pretty;
     pretty.push(("section_sha256", &hashes.pretty));
     pretty.push(("checksum", &checksum.pretty));
@@ -89,12 +92,13 @@ fn seal_general(mut file: PlanFile) -> Result<(PlanFile, Vec<u8>), NotFinite> {
 }
 
 /// Fills in `file.checksum` over `canon` (every section but the two seal records, any
-/// order) and the section hashes already in `file`; returns both records rendered.
-fn seal_records(file: &mut PlanFile, canon: &[(&str, &[u8])]) -> (Rendered, Rendered) {
+/// order, each as its canonical text in consecutive pieces) and the section hashes
+/// already in `file`; returns both records rendered.
+fn seal_records<'a>(file: &mut PlanFile, canon: Vec<(&'a str, Vec<&'a [u8]>)>) -> (Rendered, Rendered) {
     // The checksum covers the section hashes too (every key but itself).
     let hashes = render::section(&serde_json::json!(file.section_sha256));
-    let mut all: Vec<(&str, &[u8])> = canon.to_vec();
-    all.push(("section_sha256", &hashes.canonical));
+    let mut all = canon;
+    all.push(("section_sha256", vec![hashes.canonical.as_slice()]));
     all.sort_unstable_by(|a, b| a.0.cmp(b.0));
     file.checksum = format!("sha256:{}", object_sha256(all));
     let checksum = render::section(&Value::String(file.checksum.clone()));
@@ -104,15 +108,20 @@ fn seal_records(file: &mut PlanFile, canon: &[(&str, &[u8])]) -> (Rendered, Rend
 /// The common case: `file` without its trajectory and wrench (taken out into `big`) as a
 /// tree of the small sections, the big ones rendered on their own. Fills in the hashes
 /// and the checksum of `file` and writes its text to `out`, the big sections in pieces as
-/// they are rendered (while the other thread makes their canonical form and hashes).
+/// they are rendered (while the other thread hashes their canonical form).
 fn seal_split(file: &mut PlanFile, big: &BigSections<'_>, out: &mut dyn Write) -> Result<(), SealError> {
     debug_assert!(file.trajectory == TrajectoryRecord::default() && file.wrench == WrenchRecord::default());
+    let (piece_tx, piece_rx) = crossbeam_channel::unbounded::<(usize, Vec<u8>)>();
     std::thread::scope(|s| {
-        // The big sections' canonical form and hashes, beside the rest.
-        let canonical = s.spawn(|| {
-            let bytes = big.canonical();
-            let hashes = bytes.each_ref().map(|b| sha256_hex(b));
-            (bytes, hashes)
+        // The big sections' canonical pieces, kept for the checksum, and their hashes.
+        let hasher = s.spawn(move || {
+            let mut pieces: [Vec<Vec<u8>>; 2] = Default::default();
+            let mut sha = [Sha256::new(), Sha256::new()];
+            for (section, piece) in piece_rx {
+                sha[section].update(&piece);
+                pieces[section].push(piece);
+            }
+            (pieces, sha.map(|h| hex(&h.finalize())))
         });
         let v = to_value(file);
         let Value::Object(m) = &v else { return Err(NotFinite { key: String::new() }.into()) };
@@ -136,28 +145,38 @@ fn seal_split(file: &mut PlanFile, big: &BigSections<'_>, out: &mut dyn Write) -
         // The text goes to the writer in pieces; its first error is kept and returned
         // once the rendering is done (nothing is written after it).
         let mut failed: Option<std::io::Error> = None;
-        big.pretty_entries_into(&mut text, |buf| {
-            if buf.len() >= SPILL_BYTES {
-                if failed.is_none()
-                    && let Err(e) = out.write_all(buf)
-                {
-                    failed = Some(e);
+        big.render_into(
+            &mut text,
+            |buf| {
+                if buf.len() >= SPILL_BYTES {
+                    if failed.is_none()
+                        && let Err(e) = out.write_all(buf)
+                    {
+                        failed = Some(e);
+                    }
+                    buf.clear();
                 }
-                buf.clear();
-            }
-        });
+            },
+            // The hasher holds the receiver until every piece is sent.
+            |section, piece| {
+                let _ = piece_tx.send((section, piece));
+            },
+        );
+        drop(piece_tx);
         let small_hashes: Vec<String> = small.iter().map(|(_, r)| sha256_hex(&r.canonical)).collect();
         // A panic on the other thread is a bug there: pass it on.
-        let (bytes, big_hashes) = canonical.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
+        let (pieces, big_hashes) = hasher.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
         file.section_sha256 = small
             .iter()
             .map(|(k, _)| (*k).to_string())
             .zip(small_hashes)
             .chain([t, w].into_iter().map(str::to_string).zip(big_hashes))
             .collect();
-        let mut canon: Vec<(&str, &[u8])> = small.iter().map(|(k, r)| (*k, r.canonical.as_slice())).collect();
-        canon.extend([(t, bytes[0].as_slice()), (w, bytes[1].as_slice())]);
-        let (hashes, checksum) = seal_records(file, &canon);
+        let mut canon: Vec<(&str, Vec<&[u8]>)> =
+            small.iter().map(|(k, r)| (*k, vec![r.canonical.as_slice()])).collect();
+        canon
+            .extend([t, w].into_iter().zip(&pieces).map(|(k, p)| (k, p.iter().map(Vec::as_slice).collect())));
+        let (hashes, checksum) = seal_records(file, canon);
         for (k, r) in [("section_sha256", &hashes), ("checksum", &checksum)] {
             text.extend_from_slice(b",\n");
             render::entry_into(&mut text, k, &r.pretty);
