@@ -264,7 +264,7 @@ pub fn write_sealed_plan(
     scenario_id: &FileIdentity,
     robot_id: &FileIdentity,
     singular: Option<&SingularSummary>,
-    out: &mut dyn std::io::Write,
+    out: &mut (dyn std::io::Write + Send),
 ) -> Result<PlanFile, SealError> {
     let mut file = unsealed(outcome, scenario, robot, scenario_id, robot_id);
     if let Some(s) = singular {

@@ -3,8 +3,9 @@
 //!
 //! The common case (N_traj > 8, every number finite) renders the small sections through a
 //! `serde_json::Value` tree, then the two big sections, `trajectory` and `wrench`,
-//! straight from their arrays ([`BigSections`]): their readable form into the text, their
-//! canonical form in pieces to a second thread, which hashes each piece as it comes.
+//! straight from their arrays ([`BigSections`]), each number formatted once for both
+//! forms; a second thread writes the text and hashes the canonical form in pieces as they
+//! come.
 //! Anything else takes the general path (the whole file as one tree, [`super::render`]).
 //! Both give the same bytes.
 
@@ -51,7 +52,7 @@ impl SealError {
 /// [`SPILL_BYTES`], never the whole text in memory: on this VM every fresh page of a
 /// 1 MB buffer costs a page fault of several µs. Nothing is written if a value is not
 /// finite.
-pub(super) fn seal_into(mut file: PlanFile, out: &mut dyn Write) -> Result<PlanFile, SealError> {
+pub(super) fn seal_into(mut file: PlanFile, out: &mut (dyn Write + Send)) -> Result<PlanFile, SealError> {
     let trajectory = std::mem::take(&mut file.trajectory);
     let wrench = std::mem::take(&mut file.wrench);
     let sealed = match BigSections::of(&trajectory, &wrench) {
@@ -105,23 +106,55 @@ fn seal_records<'a>(file: &mut PlanFile, canon: Vec<(&'a str, Vec<&'a [u8]>)>) -
     (hashes, checksum)
 }
 
+/// What the rendering thread hands to the other one.
+enum Piece {
+    /// Readable text, to be written (the emptied buffer comes back for reuse).
+    Text(Vec<u8>),
+    /// Canonical text of big section `.0`, to be hashed and kept for the checksum.
+    Canonical(usize, Vec<u8>),
+}
+
 /// The common case: `file` without its trajectory and wrench (taken out into `big`) as a
 /// tree of the small sections, the big ones rendered on their own. Fills in the hashes
-/// and the checksum of `file` and writes its text to `out`, the big sections in pieces as
-/// they are rendered (while the other thread hashes their canonical form).
-fn seal_split(file: &mut PlanFile, big: &BigSections<'_>, out: &mut dyn Write) -> Result<(), SealError> {
+/// and the checksum of `file` and writes its text to `out`. This thread renders; the other
+/// writes the text in pieces of about [`SPILL_BYTES`] as it comes and hashes the big
+/// sections' canonical pieces, so neither the writes nor the hashes wait for the end.
+fn seal_split(
+    file: &mut PlanFile,
+    big: &BigSections<'_>,
+    out: &mut (dyn Write + Send),
+) -> Result<(), SealError> {
     debug_assert!(file.trajectory == TrajectoryRecord::default() && file.wrench == WrenchRecord::default());
-    let (piece_tx, piece_rx) = crossbeam_channel::unbounded::<(usize, Vec<u8>)>();
+    let (piece_tx, piece_rx) = crossbeam_channel::unbounded::<Piece>();
+    // The text buffers go round: a fresh page costs more here than the formatting.
+    let (empty_tx, empty_rx) = crossbeam_channel::unbounded::<Vec<u8>>();
+    let new_buffer = || Vec::with_capacity(SPILL_BYTES + 4096);
     std::thread::scope(|s| {
-        // The big sections' canonical pieces, kept for the checksum, and their hashes.
-        let hasher = s.spawn(move || {
+        // The writes (the first error is kept; nothing is written after it), the big
+        // sections' canonical pieces, kept for the checksum, and their hashes.
+        let other = s.spawn(move || {
+            let mut failed: Option<std::io::Error> = None;
             let mut pieces: [Vec<Vec<u8>>; 2] = Default::default();
             let mut sha = [Sha256::new(), Sha256::new()];
-            for (section, piece) in piece_rx {
-                sha[section].update(&piece);
-                pieces[section].push(piece);
+            for piece in piece_rx {
+                match piece {
+                    Piece::Text(mut buf) => {
+                        if failed.is_none()
+                            && let Err(e) = out.write_all(&buf)
+                        {
+                            failed = Some(e);
+                        }
+                        buf.clear();
+                        // Once rendering is over nobody takes it back.
+                        let _ = empty_tx.send(buf);
+                    }
+                    Piece::Canonical(section, piece) => {
+                        sha[section].update(&piece);
+                        pieces[section].push(piece);
+                    }
+                }
             }
-            (pieces, sha.map(|h| hex(&h.finalize())))
+            (failed, pieces, sha.map(|h| hex(&h.finalize())), out)
         });
         let v = to_value(file);
         let Value::Object(m) = &v else { return Err(NotFinite { key: String::new() }.into()) };
@@ -142,30 +175,24 @@ fn seal_split(file: &mut PlanFile, big: &BigSections<'_>, out: &mut dyn Write) -
         render::entries_into(&mut text, &head);
         debug_assert!(head.iter().all(|(k, _)| render::reads_before(k, t)));
         text.extend_from_slice(b",\n");
-        // The text goes to the writer in pieces; its first error is kept and returned
-        // once the rendering is done (nothing is written after it).
-        let mut failed: Option<std::io::Error> = None;
+        // The other thread holds the receiver until every piece is sent.
+        let send = |p: Piece| {
+            let _ = piece_tx.send(p);
+        };
         big.render_into(
             &mut text,
             |buf| {
                 if buf.len() >= SPILL_BYTES {
-                    if failed.is_none()
-                        && let Err(e) = out.write_all(buf)
-                    {
-                        failed = Some(e);
-                    }
-                    buf.clear();
+                    let empty = empty_rx.try_recv().unwrap_or_else(|_| new_buffer());
+                    send(Piece::Text(std::mem::replace(buf, empty)));
                 }
             },
-            // The hasher holds the receiver until every piece is sent.
-            |section, piece| {
-                let _ = piece_tx.send((section, piece));
-            },
+            |section, piece| send(Piece::Canonical(section, piece)),
         );
         drop(piece_tx);
         let small_hashes: Vec<String> = small.iter().map(|(_, r)| sha256_hex(&r.canonical)).collect();
         // A panic on the other thread is a bug there: pass it on.
-        let (pieces, big_hashes) = hasher.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
+        let (failed, pieces, big_hashes, out) = other.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
         file.section_sha256 = small
             .iter()
             .map(|(k, _)| (*k).to_string())
