@@ -83,12 +83,14 @@ impl Draws {
     /// The children of the generation `pop` with fitness `fit`, in order, each handed to
     /// `push`: the tournament winner is the first of the fittest entrants (as `min_by`),
     /// the crossover gene fraction · (high − low) + low over the parents' BLX-α range,
-    /// every gene clamped to the σ range after its mutation.
+    /// every gene clamped to the σ range after its mutation. Each child is written into a
+    /// genome buffer taken from `spare` (a dead generation's) while there is one.
     pub(super) fn breed(
         &self,
         s: &GaSettings,
         pop: &[Vec<f64>],
         fit: &[f64],
+        spare: &mut Vec<Vec<f64>>,
         mut push: impl FnMut(Vec<f64>),
     ) {
         let t = s.tournament.max(1);
@@ -99,7 +101,7 @@ impl Draws {
         let (mut blend, mut mutation) = (0, 0);
         for (k, entrants) in self.picks.chunks_exact(2 * t).enumerate() {
             let (a, b) = (winner(&entrants[..t]), winner(&entrants[t..]));
-            let mut child = pop[a].clone();
+            let mut child = genome_copy(&pop[a], spare);
             if self.crossover[k] {
                 for (g, (x, y)) in child.iter_mut().zip(pop[a].iter().zip(&pop[b])) {
                     let (c_lo, c_hi) = (x.min(*y), x.max(*y));
@@ -120,5 +122,20 @@ impl Draws {
             }
             push(child);
         }
+    }
+}
+
+/// A copy of `genome`, in a buffer from `spare` if it has one: the GA makes a genome per
+/// child and generation (about 240 000 on example 2), and the buffers of the generation
+/// before serve again instead of each being freed and allocated anew (on one shared heap,
+/// `orbitrig plan`'s threads would queue for its lock at that rate).
+pub(super) fn genome_copy(genome: &[f64], spare: &mut Vec<Vec<f64>>) -> Vec<f64> {
+    match spare.pop() {
+        Some(mut buf) => {
+            buf.clear();
+            buf.extend_from_slice(genome);
+            buf
+        }
+        None => genome.to_vec(),
     }
 }

@@ -15,7 +15,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::breed::Draws;
+use super::breed::{Draws, genome_copy};
 use super::decouple::FdModel;
 pub use super::ga_fitness::GaFitness;
 use super::ga_fitness::{LANES, LaneScratch};
@@ -181,7 +181,8 @@ impl Scorer<'_> {
             done += 1;
         }
         self.sent = 0;
-        let (mut pop, mut fit) = (Vec::new(), Vec::new());
+        let n = blocks.iter().flatten().map(|(g, _)| g.len()).sum();
+        let (mut pop, mut fit) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for (genomes, f) in blocks.into_iter().flatten() {
             pop.extend(genomes);
             fit.extend(f);
@@ -284,15 +285,19 @@ fn run(
     // Sorted anew each generation from the last one's order (the stable sort keeps ties
     // in that order, as it always has).
     let mut order: Vec<usize> = (0..pop_n).collect();
+    // The genome buffers of the generation before the current one, for its children.
+    let mut spare: Vec<Vec<f64>> = Vec::with_capacity(pop_n);
     for _ in 0..s.generations {
         order.sort_by(|&a, &b| fit[a].total_cmp(&fit[b]));
         for &i in order.iter().take(s.elite.min(pop_n)) {
-            scorer.push(pop[i].clone());
+            scorer.push(genome_copy(&pop[i], &mut spare));
         }
         let draws = next_draws();
         debug_assert_eq!(draws.children(), pop_n - s.elite.min(pop_n));
-        draws.breed(s, &pop, &fit, |child| scorer.push(child));
-        (pop, fit) = scorer.finish(&mut u);
+        draws.breed(s, &pop, &fit, &mut spare, |child| scorer.push(child));
+        let (next, next_fit) = scorer.finish(&mut u);
+        spare.extend(std::mem::replace(&mut pop, next));
+        fit = next_fit;
         convergence.push(fit.iter().copied().fold(f64::INFINITY, f64::min));
     }
     let best = (0..pop_n).min_by(|&a, &b| fit[a].total_cmp(&fit[b])).unwrap_or(0);
