@@ -1,10 +1,11 @@
 //! Real-time set-up of the calling thread, best effort: SCHED_FIFO at a priority,
 //! `mlockall`, CPU affinity. Each request reports what was granted; a refusal (no
 //! CAP_SYS_NICE, an RLIMIT_MEMLOCK too small, a CPU not present) is a warning for the
-//! caller to log, never a failure.
+//! caller to log, never a failure. Also the one allocator setting of `orbitrig plan`
+//! ([`one_malloc_arena`]).
 //!
-//! This is the one module that needs `unsafe`: the three libc calls have no safe wrapper
-//! in our dependencies. Each block states why it is sound.
+//! This is the one module that needs `unsafe`: these libc calls have no safe wrapper in
+//! our dependencies. Each block states why it is sound.
 #![allow(unsafe_code)]
 
 use std::fmt;
@@ -82,6 +83,28 @@ pub fn fifo(priority: i32) -> Result<(), std::io::Error> {
     // initialised `sched_param` that outlives the call.
     let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) };
     if rc == 0 { Ok(()) } else { Err(std::io::Error::from_raw_os_error(rc)) }
+}
+
+/// Lets every thread of the process allocate from glibc's main heap only (`M_ARENA_MAX`
+/// = 1) instead of an arena per thread; `false` where it is not set (another C library).
+///
+/// For a short run whose threads hand their memory on to each other, as `orbitrig plan`'s:
+/// the N_dis search's lanes free their rejected attempts, and the plan file is built on
+/// the main thread. With an arena per thread none of that memory is reused across threads,
+/// so each new buffer touches fresh pages (≈ 3.4 µs a page on this VM; about 500 of them
+/// per run, BENCHMARKS.md). Call it before the process starts its threads: it applies to
+/// arenas made afterwards. Not for the daemon, whose servo thread does not allocate.
+pub fn one_malloc_arena() -> bool {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        // SAFETY: `mallopt` only sets one of malloc's parameters; M_ARENA_MAX takes any
+        // positive count.
+        unsafe { libc::mallopt(libc::M_ARENA_MAX, 1) == 1 }
+    }
+    #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+    {
+        false
+    }
 }
 
 /// Applies `cfg` to the calling thread (priority, affinity) and the process (mlockall).

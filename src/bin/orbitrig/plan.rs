@@ -65,6 +65,8 @@ fn progress(args: &PlanArgs, total: u64) -> ProgressBar {
 }
 
 pub fn run(args: &PlanArgs, out: &mut dyn Write) -> anyhow::Result<()> {
+    // Before any planner thread: one heap for all of them (see `one_malloc_arena`).
+    orbitrig::rt::one_malloc_arena();
     // Each file read once: the plan file embeds the very text that was planned.
     let (scenario, scenario_text) = load_scenario_text(&args.scenario)?;
     let (robot, robot_text) = load_robot_text(&scenario.robot_file)?;
