@@ -192,6 +192,17 @@ mod tests {
     }
 
     #[test]
+    fn glibc_takes_the_one_arena_setting() {
+        assert_eq!(one_malloc_arena(), cfg!(all(target_os = "linux", target_env = "gnu")));
+        // Threads made afterwards still allocate and free as usual.
+        let sums: Vec<usize> = (0..4)
+            .map(|k| std::thread::spawn(move || (0..1000).map(|i| vec![i; k + 1].len()).sum()))
+            .map(|h| h.join().unwrap())
+            .collect();
+        assert_eq!(sums, [1000, 2000, 3000, 4000]);
+    }
+
+    #[test]
     fn affinity_to_a_nonexistent_cpu_is_refused_not_fatal() {
         let r = setup_current_thread(&RtConfig { fifo_priority: 0, lock_memory: false, cpus: vec![100_000] });
         assert!(matches!(r.affinity, Grant::Refused(_)));
