@@ -48,7 +48,7 @@ impl Column<'_> {
 
     /// Both forms of the column as a child of a top-level section (readable at indent 2:
     /// scalars on one line, rows one a line at indent 3).
-    fn both_into(&self, w: &mut Dual<'_, impl FnMut(&mut Vec<u8>), impl FnMut(usize, Vec<u8>)>) {
+    fn both_into(&self, w: &mut Dual<'_, impl FnMut(&mut Vec<u8>), impl FnMut(Vec<u8>)>) {
         const OPEN: &[u8] = b"[\n      ";
         const CLOSE: &[u8] = b"\n    ]";
         const NEXT: &[u8] = b",\n      ";
@@ -64,17 +64,16 @@ impl Column<'_> {
 const PIECE_BYTES: usize = 64 * 1024;
 
 /// The two forms written side by side: the readable text into `pretty` (drained by
-/// `spill` after every row), the canonical text of section `section` into `canon`,
-/// handed to `emit(section, piece)` in pieces of about [`PIECE_BYTES`].
+/// `spill` after every row), the canonical text into `canon`, handed to `emit(piece)` in
+/// pieces of about [`PIECE_BYTES`].
 struct Dual<'a, S, E> {
     pretty: &'a mut Vec<u8>,
     spill: S,
     canon: Vec<u8>,
-    section: usize,
     emit: E,
 }
 
-impl<S: FnMut(&mut Vec<u8>), E: FnMut(usize, Vec<u8>)> Dual<'_, S, E> {
+impl<S: FnMut(&mut Vec<u8>), E: FnMut(Vec<u8>)> Dual<'_, S, E> {
     /// The same bytes in both forms.
     fn both(&mut self, bytes: &[u8]) {
         self.pretty.extend_from_slice(bytes);
@@ -125,10 +124,10 @@ impl<S: FnMut(&mut Vec<u8>), E: FnMut(usize, Vec<u8>)> Dual<'_, S, E> {
         self.canon.push(b']');
     }
 
-    /// Hands the canonical text so far on as a piece of the current section.
+    /// Hands the canonical text so far on as a piece.
     fn hand_on(&mut self) {
         let piece = std::mem::replace(&mut self.canon, Vec::with_capacity(PIECE_BYTES + 1024));
-        (self.emit)(self.section, piece);
+        (self.emit)(piece);
     }
 }
 
@@ -168,45 +167,41 @@ impl<'a> BigSections<'a> {
         [self.sections[0].0, self.sections[1].0]
     }
 
-    /// Both sections: as entries of the file's readable layout, `  "trajectory": {…},\n
-    /// "wrench": {…}` (no separator before or after), appended to `pretty`, with
-    /// `spill(pretty)` after every row, so a caller writing a file can drain it as it fills
-    /// instead of holding the whole text (`|_| {}` keeps everything); and each section's
-    /// canonical JSON (`{"key":[…],…}`), handed to `emit(section, piece)` in consecutive
-    /// pieces, section 0's before section 1's. Each number is formatted once for both.
-    pub(super) fn render_into(
+    /// Section `section` (0: `trajectory`, 1: `wrench`): as an entry of the file's
+    /// readable layout, `  "trajectory": {…}` (no separator before or after), appended to
+    /// `pretty`, with `spill(pretty)` after every row, so a caller writing a file can drain
+    /// it as it fills instead of holding the whole text (`|_| {}` keeps everything); and its
+    /// canonical JSON (`{"key":[…],…}`), handed to `emit(piece)` in consecutive pieces.
+    /// Each number is formatted once for both.
+    pub(super) fn render_section_into(
         &self,
+        section: usize,
         pretty: &mut Vec<u8>,
         spill: impl FnMut(&mut Vec<u8>),
-        emit: impl FnMut(usize, Vec<u8>),
+        emit: impl FnMut(Vec<u8>),
     ) {
-        let mut w = Dual { pretty, spill, canon: Vec::with_capacity(PIECE_BYTES + 1024), section: 0, emit };
-        for (s, (key, children)) in self.sections.iter().enumerate() {
-            if s > 0 {
-                w.pretty.extend_from_slice(b",\n");
+        let (key, children) = &self.sections[section];
+        let mut w = Dual { pretty, spill, canon: Vec::with_capacity(PIECE_BYTES + 1024), emit };
+        w.pretty.extend_from_slice(b"  ");
+        key_into(key, w.pretty);
+        w.pretty.extend_from_slice(b": {\n");
+        w.canon.push(b'{');
+        for (i, (k, c)) in children.iter().enumerate() {
+            if i > 0 {
+                w.canon.push(b',');
             }
-            w.section = s;
-            w.pretty.extend_from_slice(b"  ");
-            key_into(key, w.pretty);
-            w.pretty.extend_from_slice(b": {\n");
-            w.canon.push(b'{');
-            for (i, (k, c)) in children.iter().enumerate() {
-                if i > 0 {
-                    w.canon.push(b',');
-                }
-                w.pretty.extend_from_slice(b"    ");
-                key_into(k, w.pretty);
-                w.pretty.extend_from_slice(b": ");
-                key_into(k, &mut w.canon);
-                w.canon.push(b':');
-                c.both_into(&mut w);
-                (w.spill)(w.pretty);
-                w.pretty.extend_from_slice(if i + 1 < children.len() { b",\n" } else { b"\n" });
-            }
-            w.pretty.extend_from_slice(b"  }");
-            w.canon.push(b'}');
-            w.hand_on();
+            w.pretty.extend_from_slice(b"    ");
+            key_into(k, w.pretty);
+            w.pretty.extend_from_slice(b": ");
+            key_into(k, &mut w.canon);
+            w.canon.push(b':');
+            c.both_into(&mut w);
+            (w.spill)(w.pretty);
+            w.pretty.extend_from_slice(if i + 1 < children.len() { b",\n" } else { b"\n" });
         }
+        w.pretty.extend_from_slice(b"  }");
+        w.canon.push(b'}');
+        w.hand_on();
     }
 }
 
@@ -259,7 +254,9 @@ mod tests {
             let v = serde_json::json!({ "trajectory": t, "wrench": w });
             let mut text = b"{\n".to_vec();
             let mut pieces: [Vec<Vec<u8>>; 2] = Default::default();
-            big.render_into(&mut text, |_| {}, |s, p| pieces[s].push(p));
+            big.render_section_into(0, &mut text, |_| {}, |p| pieces[0].push(p));
+            text.extend_from_slice(b",\n");
+            big.render_section_into(1, &mut text, |_| {}, |p| pieces[1].push(p));
             text.extend_from_slice(b"\n}\n");
             assert_eq!(String::from_utf8(text).unwrap(), String::from_utf8(render_bytes(&v)).unwrap(), "{n}");
             // Long sections come in several pieces, none of them empty.

@@ -110,15 +110,17 @@ fn seal_records<'a>(file: &mut PlanFile, canon: Vec<(&'a str, Vec<&'a [u8]>)>) -
 enum Piece {
     /// Readable text, to be written (the emptied buffer comes back for reuse).
     Text(Vec<u8>),
-    /// Canonical text of big section `.0`, to be hashed and kept for the checksum.
-    Canonical(usize, Vec<u8>),
+    /// Canonical text of the first big section, to be hashed and kept for the checksum.
+    Canonical(Vec<u8>),
 }
 
 /// The common case: `file` without its trajectory and wrench (taken out into `big`) as a
 /// tree of the small sections, the big ones rendered on their own. Fills in the hashes
-/// and the checksum of `file` and writes its text to `out`. This thread renders; the other
-/// writes the text in pieces of about [`SPILL_BYTES`] as it comes and hashes the big
-/// sections' canonical pieces, so neither the writes nor the hashes wait for the end.
+/// and the checksum of `file` and writes its text to `out`. This thread renders the small
+/// sections and the first big one (`trajectory`, about three quarters of the numbers);
+/// the other renders the second (`wrench`), then writes the text in pieces of about
+/// [`SPILL_BYTES`] as it comes and hashes the first one's canonical pieces, so neither the
+/// writes nor the hashes wait for the end, and then writes its own section.
 fn seal_split(
     file: &mut PlanFile,
     big: &BigSections<'_>,
@@ -130,31 +132,43 @@ fn seal_split(
     let (empty_tx, empty_rx) = crossbeam_channel::unbounded::<Vec<u8>>();
     let new_buffer = || Vec::with_capacity(SPILL_BYTES + 4096);
     std::thread::scope(|s| {
-        // The writes (the first error is kept; nothing is written after it), the big
-        // sections' canonical pieces, kept for the checksum, and their hashes.
+        // The second big section, then the writes (the first error is kept; nothing is
+        // written after it), and both big sections' canonical pieces, kept for the
+        // checksum, and their hashes.
         let other = s.spawn(move || {
+            let mut second_text = b",\n".to_vec();
+            let mut second: Vec<Vec<u8>> = Vec::new();
+            big.render_section_into(1, &mut second_text, |_| {}, |p| second.push(p));
+            let mut second_sha = Sha256::new();
+            second.iter().for_each(|p| second_sha.update(p));
             let mut failed: Option<std::io::Error> = None;
-            let mut pieces: [Vec<Vec<u8>>; 2] = Default::default();
-            let mut sha = [Sha256::new(), Sha256::new()];
+            let mut first: Vec<Vec<u8>> = Vec::new();
+            let mut first_sha = Sha256::new();
+            let mut write = |buf: &[u8]| {
+                if failed.is_none()
+                    && let Err(e) = out.write_all(buf)
+                {
+                    failed = Some(e);
+                }
+            };
             for piece in piece_rx {
                 match piece {
                     Piece::Text(mut buf) => {
-                        if failed.is_none()
-                            && let Err(e) = out.write_all(&buf)
-                        {
-                            failed = Some(e);
-                        }
+                        write(&buf);
                         buf.clear();
                         // Once rendering is over nobody takes it back.
                         let _ = empty_tx.send(buf);
                     }
-                    Piece::Canonical(section, piece) => {
-                        sha[section].update(&piece);
-                        pieces[section].push(piece);
+                    Piece::Canonical(piece) => {
+                        first_sha.update(&piece);
+                        first.push(piece);
                     }
                 }
             }
-            (failed, pieces, sha.map(|h| hex(&h.finalize())), out)
+            // Everything before it is written once the channel is closed.
+            write(&second_text);
+            let hashes = [hex(&first_sha.finalize()), hex(&second_sha.finalize())];
+            (failed, [first, second], hashes, out)
         });
         let v = to_value(file);
         let Value::Object(m) = &v else { return Err(NotFinite { key: String::new() }.into()) };
@@ -179,7 +193,8 @@ fn seal_split(
         let send = |p: Piece| {
             let _ = piece_tx.send(p);
         };
-        big.render_into(
+        big.render_section_into(
+            0,
             &mut text,
             |buf| {
                 if buf.len() >= SPILL_BYTES {
@@ -187,8 +202,10 @@ fn seal_split(
                     send(Piece::Text(std::mem::replace(buf, empty)));
                 }
             },
-            |section, piece| send(Piece::Canonical(section, piece)),
+            |piece| send(Piece::Canonical(piece)),
         );
+        // The rest of this section's text goes before the other's.
+        send(Piece::Text(std::mem::take(&mut text)));
         drop(piece_tx);
         let small_hashes: Vec<String> = small.iter().map(|(_, r)| sha256_hex(&r.canonical)).collect();
         // A panic on the other thread is a bug there: pass it on.
