@@ -109,6 +109,8 @@ fn stage_medians(runs: &[[Duration; 4]]) -> String {
 }
 
 fn main() {
+    // As `orbitrig plan`, before any thread: one malloc arena (`rt::one_malloc_arena`).
+    orbitrig::rt::one_malloc_arena();
     let args: Vec<String> = std::env::args().collect();
     let value = |flag: &str| args.iter().position(|a| a == flag).and_then(|i| args.get(i + 1)).cloned();
     let runs: usize = value("--runs").and_then(|v| v.parse().ok()).unwrap_or(20);
