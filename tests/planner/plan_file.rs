@@ -223,6 +223,20 @@ impl std::io::Write for FullDisk {
 }
 
 #[test]
+fn a_value_that_is_not_finite_outside_the_big_sections_is_named_and_nothing_is_written() {
+    // The trajectory and wrench stay finite, so the file takes the common path, whose
+    // second thread renders and writes beside this one: it must end, and write nothing.
+    let (s, robot, mut outcome, sid, rid) = planned(Path::new(SCENARIO));
+    let chosen = outcome.plan.chosen;
+    outcome.plan.alternatives[chosen].trajectory.energy_j = f64::NAN;
+    let mut written = Vec::new();
+    let err = write_sealed_plan(&outcome, &s, &robot, &sid, &rid, None, &mut written).unwrap_err();
+    assert!(matches!(err, SealError::NotFinite(_)), "{err}");
+    assert!(err.to_string().contains("energy_j"), "{err}");
+    assert!(written.is_empty(), "{} bytes written", written.len());
+}
+
+#[test]
 fn a_failed_write_is_an_error_and_an_uncommitted_file_leaves_the_old_one() {
     let (s, robot, outcome, sid, rid) = planned(Path::new(SCENARIO));
     // A disk that fills up part way through the big sections, and one at the very end.

@@ -112,6 +112,9 @@ enum Piece {
     Text(Vec<u8>),
     /// Canonical text of the first big section, to be hashed and kept for the checksum.
     Canonical(Vec<u8>),
+    /// All of the first big section's text is sent: the second may follow it. (Without
+    /// it, as when a value is not finite, the other thread writes nothing of its own.)
+    FirstDone,
 }
 
 /// The common case: `file` without its trajectory and wrench (taken out into `big`) as a
@@ -144,6 +147,7 @@ fn seal_split(
             let mut failed: Option<std::io::Error> = None;
             let mut first: Vec<Vec<u8>> = Vec::new();
             let mut first_sha = Sha256::new();
+            let mut first_done = false;
             let mut write = |buf: &[u8]| {
                 if failed.is_none()
                     && let Err(e) = out.write_all(buf)
@@ -163,10 +167,12 @@ fn seal_split(
                         first_sha.update(&piece);
                         first.push(piece);
                     }
+                    Piece::FirstDone => first_done = true,
                 }
             }
-            // Everything before it is written once the channel is closed.
-            write(&second_text);
+            if first_done {
+                write(&second_text);
+            }
             let hashes = [hex(&first_sha.finalize()), hex(&second_sha.finalize())];
             (failed, [first, second], hashes, out)
         });
@@ -206,6 +212,7 @@ fn seal_split(
         );
         // The rest of this section's text goes before the other's.
         send(Piece::Text(std::mem::take(&mut text)));
+        send(Piece::FirstDone);
         drop(piece_tx);
         let small_hashes: Vec<String> = small.iter().map(|(_, r)| sha256_hex(&r.canonical)).collect();
         // A panic on the other thread is a bug there: pass it on.
