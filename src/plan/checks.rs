@@ -354,6 +354,12 @@ fn verify_pieces(
             let p = verify_range(robot, dynamics, motion, trajectory, given, piece, keep_rows);
             merged = Some(match merged {
                 Some(m) => m.then(p),
+                // The chunk's rows, kept, in one buffer from the start (no regrowth).
+                None if keep_rows => {
+                    let mut p = p;
+                    p.rows.reserve(r.len() - p.rows.len());
+                    p
+                }
                 None => p,
             });
         }
@@ -362,8 +368,14 @@ fn verify_pieces(
     if abandon() {
         return None;
     }
-    let Some(Partial { errors: e, worst, rows, .. }) = parts.into_iter().flatten().reduce(Partial::then)
-    else {
+    let mut parts = parts.into_iter().flatten();
+    let first = parts.next().map(|mut p| {
+        if keep_rows {
+            p.rows.reserve(trajectory.t_s.len() - p.rows.len());
+        }
+        p
+    });
+    let Some(Partial { errors: e, worst, rows, .. }) = first.map(|p| parts.fold(p, Partial::then)) else {
         return Some((Verification::default(), Vec::new()));
     };
     let name = |slot: usize| {

@@ -46,6 +46,15 @@ impl Column<'_> {
         }
     }
 
+    /// How many numbers it holds.
+    fn numbers(&self) -> usize {
+        match self {
+            Column::Scalars(v) => v.len(),
+            Column::Rows6(v) => 6 * v.len(),
+            Column::Rows3(v) => 3 * v.len(),
+        }
+    }
+
     /// Both forms of the column as a child of a top-level section (readable at indent 2:
     /// scalars on one line, rows one a line at indent 3).
     fn both_into(&self, w: &mut Dual<'_, impl FnMut(&mut Vec<u8>), impl FnMut(Vec<u8>)>) {
@@ -165,6 +174,12 @@ impl<'a> BigSections<'a> {
     /// The section keys, in order.
     pub(super) fn keys(&self) -> [&'static str; 2] {
         [self.sections[0].0, self.sections[1].0]
+    }
+
+    /// Bytes that hold the readable text of section `section` (a number takes at most 24
+    /// bytes and its separator 2; the row breaks and keys fit in the rest).
+    pub(super) fn readable_capacity(&self, section: usize) -> usize {
+        self.sections[section].1.iter().map(|(_, c)| 26 * c.numbers() + 8 * c.len() + 64).sum()
     }
 
     /// Section `section` (0: `trajectory`, 1: `wrench`): as an entry of the file's

@@ -139,7 +139,8 @@ fn seal_split(
         // written after it), and both big sections' canonical pieces, kept for the
         // checksum, and their hashes.
         let other = s.spawn(move || {
-            let mut second_text = b",\n".to_vec();
+            let mut second_text = Vec::with_capacity(2 + big.readable_capacity(1));
+            second_text.extend_from_slice(b",\n");
             let mut second: Vec<Vec<u8>> = Vec::new();
             big.render_section_into(1, &mut second_text, |_| {}, |p| second.push(p));
             let mut second_sha = Sha256::new();
