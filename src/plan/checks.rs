@@ -287,9 +287,7 @@ pub fn verify_threaded(
     trajectory: &JointTrajectory,
     threads: usize,
 ) -> Verification {
-    match verify_pieces(robot, dynamics, motion, tolerances, trajectory, threads, false, None, &|| false)
-        .map(|(v, _)| v)
-    {
+    match verify_unless(robot, dynamics, motion, tolerances, trajectory, threads, &|| false) {
         Some(v) => v,
         None => unreachable!("checks that are never abandoned always finish"),
     }

@@ -275,8 +275,8 @@ impl<'a> EdgeJudge<'a> {
         }
         // The flange pose at each check point by the closed-form FK, from one sin/cos per
         // joint. The midpoint's serve the energy's Newton–Euler pass below as well, so they
-        // are libm's (the energy keeps its bits); the others only decide, so the cheaper
-        // ones do.
+        // are the platform's, as `inverse_dynamics` takes them (the energy keeps its bits);
+        // the others only decide, so the cheaper `libm` crate's do.
         let mut mid = [(0.0, 1.0); N_JOINTS];
         for (k, &s) in CHECK_POINTS.iter().enumerate() {
             let q = JointVector::from_fn(|i, _| seg[i].position(s));
